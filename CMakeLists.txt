@@ -1,0 +1,113 @@
+cmake_minimum_required(VERSION 3.20)
+project(fluoray VERSION 0.1.0 LANGUAGES C CXX)
+
+# Release unless told otherwise: a renderer built at -O0 is a different program.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(FLUORAY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FLUORAY_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(FLUORAY_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(FLUORAY_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+set(FLUORAY_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Real microscopy files used by tests when present (skipped when absent)")
+set(FLUORAY_REFERENCE_DIR "${CMAKE_SOURCE_DIR}/../shared/reference" CACHE PATH
+    "FluoRender reference images used by fidelity tests when present")
+
+add_compile_options(-Wall -Wextra
+  # No fused multiply-add contraction: the scalar reference and the SIMD paths must
+  # round the same way on every machine, or bit-exact tests and golden images drift.
+  -ffp-contract=off)
+
+if(FLUORAY_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(glm REQUIRED)
+find_package(TBB REQUIRED)
+find_package(TIFF REQUIRED)
+find_package(PNG REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(OpenEXR 3 REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(hwy REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(pugixml REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+
+# One library per folder. Sources are globbed so that adding a file to a module needs
+# no edit here; each module lists its dependencies once.
+function(fluoray_module name)
+  cmake_parse_arguments(M "" "" "DEPS" ${ARGN})
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${name}/*.cpp)
+  if(srcs)
+    add_library(fluoray_${name} STATIC ${srcs})
+    target_include_directories(fluoray_${name} PUBLIC ${CMAKE_SOURCE_DIR})
+    target_link_libraries(fluoray_${name} PUBLIC ${M_DEPS})
+  else()  # a module with headers only (or none yet)
+    add_library(fluoray_${name} INTERFACE)
+    target_include_directories(fluoray_${name} INTERFACE ${CMAKE_SOURCE_DIR})
+    target_link_libraries(fluoray_${name} INTERFACE ${M_DEPS})
+  endif()
+endfunction()
+
+fluoray_module(core DEPS glm::glm TBB::tbb)
+fluoray_module(io DEPS fluoray_core TIFF::TIFF PNG::PNG ZLIB::ZLIB OpenEXR::OpenEXR
+               nlohmann_json::nlohmann_json pugixml::pugixml PkgConfig::ZSTD)
+fluoray_module(imagespace DEPS fluoray_core)
+fluoray_module(raymarch DEPS fluoray_core embree hwy::hwy)
+
+file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.cpp)
+add_executable(fluoray ${cli_srcs})
+target_link_libraries(fluoray PRIVATE fluoray_core fluoray_io fluoray_imagespace
+                      fluoray_raymarch CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+if(FLUORAY_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  # One test program per module, so a module's tests build and run on their own.
+  foreach(mod core io imagespace raymarch cli)
+    file(GLOB_RECURSE tsrcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${mod}/*_test.cpp)
+    if(tsrcs)
+      add_executable(fluoray_${mod}_test ${tsrcs})
+      target_link_libraries(fluoray_${mod}_test PRIVATE fluoray_core fluoray_io
+                            fluoray_imagespace fluoray_raymarch GTest::gtest_main)
+      target_include_directories(fluoray_${mod}_test PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+      target_compile_definitions(fluoray_${mod}_test PRIVATE
+        FLUORAY_DATA_DIR="${FLUORAY_DATA_DIR}"
+        FLUORAY_REFERENCE_DIR="${FLUORAY_REFERENCE_DIR}"
+        FLUORAY_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+        FLUORAY_BINARY="$<TARGET_FILE:fluoray>")
+      add_dependencies(fluoray_${mod}_test fluoray)
+      gtest_discover_tests(fluoray_${mod}_test DISCOVERY_MODE PRE_TEST
+                           DISCOVERY_TIMEOUT 60)
+    endif()
+  endforeach()
+endif()
+
+if(FLUORAY_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  file(GLOB bsrcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*_bench.cpp)
+  foreach(src ${bsrcs})
+    get_filename_component(bname ${src} NAME_WE)
+    add_executable(${bname} ${src})
+    target_link_libraries(${bname} PRIVATE fluoray_core fluoray_io fluoray_imagespace
+                          fluoray_raymarch benchmark::benchmark)
+  endforeach()
+endif()
+
+if(FLUORAY_BUILD_FUZZ AND EXISTS ${CMAKE_SOURCE_DIR}/tests/fuzz/CMakeLists.txt)
+  add_subdirectory(tests/fuzz)
+endif()

@@ -1,0 +1,25 @@
+// Opening data files: format detection and the one entry point the CLI calls.
+// Every reader reports failure as fluoray::Error with a message that starts with the
+// file's path and says what is wrong ("x.tif: truncated: strip 3 ends past the file").
+#pragma once
+
+#include <string>
+
+#include "core/dataset.h"
+
+namespace fluoray {
+
+struct ReadOptions {
+    bool series = true;  // treat a file of a time series (name_T001...) as the whole series
+    // f32 data: map [rangeMin, rangeMax] to x in [0, 1]; when equal, the data's range.
+    float rangeMin = 0.0f, rangeMax = 0.0f;
+};
+
+// The format name used by ReadDataset for this file ("tiff", "nrrd", "czi", ...), decided
+// from the file's magic bytes first and its extension second; "" when unknown.
+std::string DetectFormat(const std::string &path);
+
+// Reads every channel and time point of a file into memory.
+Dataset ReadDataset(const std::string &path, const ReadOptions &options = {});
+
+}  // namespace fluoray

@@ -1,0 +1,74 @@
+#!/usr/bin/env bash
+# fluoray set-up on Debian 12, as root. One script, four verbs:
+#   scripts/setup.sh demo   install what is missing, build (Release), render the demo
+#   scripts/setup.sh test   install, build Release and Debug+ASan+UBSan, run the suite in both
+#   scripts/setup.sh build  install and build Release only
+#   scripts/setup.sh deps   install the Debian packages only
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+# Every dependency, by Debian package name, with why it is here:
+PACKAGES=(
+  cmake g++ make pkg-config  # the build
+  libembree-dev              # Embree 3: mesh intersection
+  libtbb-dev                 # oneTBB: threads
+  libglm-dev                 # vectors and matrices
+  libopenexr-dev             # EXR output (float colour + depth)
+  libtiff-dev                # TIFF stacks in, TIFF images out
+  libpng-dev zlib1g-dev      # PNG output; deflate for NRRD/ND2
+  libzstd-dev                # zstd-compressed CZI subblocks
+  nlohmann-json3-dev         # scene files, --json output
+  libcli11-dev               # command-line parsing
+  libhwy-dev                 # Highway: SIMD with run-time dispatch
+  libpugixml-dev             # OME-XML, CZI metadata
+  libgtest-dev libbenchmark-dev  # tests and benchmarks
+)
+
+install_deps() {
+  local missing=()
+  for p in "${PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if [ ${#missing[@]} -gt 0 ]; then
+    echo "setup: installing ${missing[*]}"
+    apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  fi
+}
+
+jobs() { nproc 2>/dev/null || echo 2; }
+
+build_release() {
+  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+  cmake --build build -j "$(jobs)"
+}
+
+build_asan() {
+  cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DFLUORAY_SANITIZE=ON \
+        -DFLUORAY_BUILD_BENCH=OFF
+  cmake --build build-asan -j "$(jobs)"
+}
+
+run_tests() {  # $1 = build folder
+  ctest --test-dir "$1" --output-on-failure -j "$(jobs)" --timeout 600
+}
+
+case "${1:-}" in
+  deps) install_deps ;;
+  build) install_deps; build_release ;;
+  demo)
+    install_deps; build_release
+    ./build/fluoray demo -o fluoray-demo.png
+    echo "setup: wrote $(pwd)/fluoray-demo.png"
+    ;;
+  test)
+    install_deps
+    build_release
+    run_tests build
+    build_asan
+    export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
+    export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+    run_tests build-asan
+    ;;
+  *) echo "usage: $0 demo|test|build|deps" >&2; exit 2 ;;
+esac
