@@ -68,6 +68,13 @@ struct ChannelImage {
     Image image;
     std::vector<float> maxValue;   // t of the brightest sample (spec section 1 step 5)
     std::vector<float> attribute;  // u of that sample, for the colour map
+    // For the shadow overlay (spec section 5 step 1): eye-space depth of the nearest
+    // sample with t²·A ≥ 0.05, +infinity where none; empty unless requested.
+    std::vector<float> surfaceDepth;
+    // Eye-space depth range of the volume's bounding box for this view: the near and
+    // far planes that window-depth units (spec section 5 step 2) refer to.
+    float depthNear = 0.0f, depthFar = 1.0f;
+    bool orthographic = true;
 };
 
 }  // namespace fluoray
