@@ -37,6 +37,7 @@ find_package(TBB REQUIRED)
 find_package(TIFF REQUIRED)
 find_package(PNG REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(BZip2 REQUIRED)
 find_package(OpenEXR 3 REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(hwy REQUIRED)
@@ -64,33 +65,44 @@ endfunction()
 
 fluoray_module(core DEPS glm::glm TBB::tbb)
 fluoray_module(io DEPS fluoray_core TIFF::TIFF PNG::PNG ZLIB::ZLIB OpenEXR::OpenEXR
-               nlohmann_json::nlohmann_json pugixml::pugixml PkgConfig::ZSTD)
+               nlohmann_json::nlohmann_json pugixml::pugixml PkgConfig::ZSTD BZip2::BZip2)
 fluoray_module(imagespace DEPS fluoray_core)
 fluoray_module(raymarch DEPS fluoray_core embree hwy::hwy)
+# render/ drives raymarch/ and imagespace/ (which never see each other): a frame from a
+# scene, channel by channel and group by group.
+fluoray_module(render DEPS fluoray_raymarch fluoray_imagespace)
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.cpp)
 add_executable(fluoray ${cli_srcs})
 target_link_libraries(fluoray PRIVATE fluoray_core fluoray_io fluoray_imagespace
-                      fluoray_raymarch CLI11::CLI11 nlohmann_json::nlohmann_json)
+                      fluoray_raymarch fluoray_render CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 if(FLUORAY_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   include(GoogleTest)
-  # One test program per module, so a module's tests build and run on their own.
-  foreach(mod core io imagespace raymarch cli)
+  # One test program per module, linked to that module alone, so a module's tests build
+  # and run on their own; the CLI tests also run the fluoray executable.
+  set(test_libs_core fluoray_core)
+  set(test_libs_io fluoray_io)
+  set(test_libs_imagespace fluoray_imagespace)
+  set(test_libs_raymarch fluoray_raymarch)
+  set(test_libs_render fluoray_render fluoray_io)
+  set(test_libs_cli fluoray_render fluoray_io nlohmann_json::nlohmann_json)
+  foreach(mod core io imagespace raymarch render cli)
     file(GLOB_RECURSE tsrcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${mod}/*_test.cpp)
     if(tsrcs)
       add_executable(fluoray_${mod}_test ${tsrcs})
-      target_link_libraries(fluoray_${mod}_test PRIVATE fluoray_core fluoray_io
-                            fluoray_imagespace fluoray_raymarch GTest::gtest_main)
+      target_link_libraries(fluoray_${mod}_test PRIVATE ${test_libs_${mod}} GTest::gtest_main)
       target_include_directories(fluoray_${mod}_test PRIVATE ${CMAKE_SOURCE_DIR}/tests)
       target_compile_definitions(fluoray_${mod}_test PRIVATE
         FLUORAY_DATA_DIR="${FLUORAY_DATA_DIR}"
         FLUORAY_REFERENCE_DIR="${FLUORAY_REFERENCE_DIR}"
         FLUORAY_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
         FLUORAY_BINARY="$<TARGET_FILE:fluoray>")
-      add_dependencies(fluoray_${mod}_test fluoray)
+      if(mod STREQUAL "cli")
+        add_dependencies(fluoray_${mod}_test fluoray)
+      endif()
       gtest_discover_tests(fluoray_${mod}_test DISCOVERY_MODE PRE_TEST
                            DISCOVERY_TIMEOUT 60)
     endif()
@@ -104,7 +116,7 @@ if(FLUORAY_BUILD_BENCH)
     get_filename_component(bname ${src} NAME_WE)
     add_executable(${bname} ${src})
     target_link_libraries(${bname} PRIVATE fluoray_core fluoray_io fluoray_imagespace
-                          fluoray_raymarch benchmark::benchmark)
+                          fluoray_raymarch fluoray_render benchmark::benchmark)
   endforeach()
 endif()
 

@@ -13,7 +13,6 @@ int main(int argc, char **argv) {
     fluoray::cli::AddInfoCommand(app);
     fluoray::cli::AddRenderCommand(app);
     fluoray::cli::AddDemoCommand(app);
-    fluoray::cli::AddTonemapCommand(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError &e) {

@@ -29,7 +29,9 @@ struct ROI {
 struct Image {
     Image() = default;
     Image(int width_, int height_)
-        : width(width_), height(height_), rgba(size_t(width_) * height_ * 4, 0.0f),
+        : width(width_),
+          height(height_),
+          rgba(size_t(width_) * height_ * 4, 0.0f),
           depth(size_t(width_) * height_, kInfinity) {}
 
     size_t PixelCount() const { return size_t(width) * size_t(height); }
@@ -56,8 +58,7 @@ struct Image {
 // (spec section 3), so the 2D pass can colour-map it.
 struct ChannelImage {
     ChannelImage() = default;
-    ChannelImage(int width, int height, bool withMipData)
-        : image(width, height) {
+    ChannelImage(int width, int height, bool withMipData) : image(width, height) {
         if (withMipData) {
             maxValue.assign(image.PixelCount(), 0.0f);
             attribute.assign(image.PixelCount(), 0.0f);

@@ -39,8 +39,7 @@ void ParallelFor(int64_t n, const std::function<void(int64_t)> &body) {
                       });
 }
 
-void ParallelForTiles(int width, int height, int tileSize,
-                      const std::function<void(ROI)> &body) {
+void ParallelForTiles(int width, int height, int tileSize, const std::function<void(ROI)> &body) {
     if (width <= 0 || height <= 0) return;
     int tx = (width + tileSize - 1) / tileSize, ty = (height + tileSize - 1) / tileSize;
     ParallelFor(int64_t(tx) * ty, [&](int64_t i) {

@@ -39,7 +39,9 @@ float ValueNoise(uint32_t seed, glm::vec3 p, float cell) {
 struct Grid {
     glm::ivec3 size;
     std::vector<float> v;
-    float &At(int x, int y, int z) { return v[size_t(x) + size_t(size.x) * (y + size_t(size.y) * z)]; }
+    float &At(int x, int y, int z) {
+        return v[size_t(x) + size_t(size.x) * (y + size_t(size.y) * z)];
+    }
 };
 
 // Writes max(existing, value·profile) over a box around centre, in voxel units.
@@ -64,7 +66,8 @@ void AddNuclei(Grid &g, const PhantomSettings &s, uint32_t seed) {
         glm::vec3 c(HashUniform(seed, k, 1) * n.x, HashUniform(seed, k, 2) * n.y,
                     (0.2f + 0.6f * HashUniform(seed, k, 3)) * n.z);
         float rPhys = (0.06f + 0.05f * HashUniform(seed, k, 4)) * std::min(n.x * sp.x, n.y * sp.y);
-        glm::vec3 r = glm::vec3(rPhys) / sp * glm::vec3(1.0f, 0.8f + 0.3f * HashUniform(seed, k, 5), 0.8f);
+        glm::vec3 r =
+            glm::vec3(rPhys) / sp * glm::vec3(1.0f, 0.8f + 0.3f * HashUniform(seed, k, 5), 0.8f);
         float bright = 0.5f + 0.5f * HashUniform(seed, k, 6);
         Splat(g, c - r * 1.2f, c + r * 1.2f, [&](glm::vec3 p) {
             glm::vec3 d = (p - c) / r;
@@ -84,8 +87,10 @@ void AddFilaments(Grid &g, const PhantomSettings &s, uint32_t seed) {
     for (int k = 0; k < s.filaments; ++k) {
         // A smooth random walk in physical space, splatted as a tube.
         glm::vec3 p = glm::vec3(HashUniform(seed, k, 1), HashUniform(seed, k, 2),
-                                0.1f + 0.8f * HashUniform(seed, k, 3)) * n * sp;
-        float th = 2.0f * kPi * HashUniform(seed, k, 4), ph = 0.3f * (HashUniform(seed, k, 5) - 0.5f);
+                                0.1f + 0.8f * HashUniform(seed, k, 3)) *
+                      n * sp;
+        float th = 2.0f * kPi * HashUniform(seed, k, 4),
+              ph = 0.3f * (HashUniform(seed, k, 5) - 0.5f);
         float radius = (0.9f + 0.8f * HashUniform(seed, k, 6)) * minSp;
         float bright = 0.4f + 0.6f * HashUniform(seed, k, 7);
         int steps = int(1.5f * std::max(n.x * sp.x, n.y * sp.y) / (0.5f * minSp));
@@ -112,7 +117,8 @@ void AddSpots(Grid &g, const PhantomSettings &s, uint32_t seed) {
     glm::vec3 sp(s.spacing);
     float minSp = float(std::min(s.spacing.x, std::min(s.spacing.y, s.spacing.z)));
     for (int k = 0; k < s.spots; ++k) {
-        glm::vec3 c(HashUniform(seed, k, 1) * n.x, HashUniform(seed, k, 2) * n.y, HashUniform(seed, k, 3) * n.z);
+        glm::vec3 c(HashUniform(seed, k, 1) * n.x, HashUniform(seed, k, 2) * n.y,
+                    HashUniform(seed, k, 3) * n.z);
         float radius = (1.0f + 1.5f * HashUniform(seed, k, 4)) * minSp;
         float bright = 0.3f + 0.7f * HashUniform(seed, k, 5);
         glm::vec3 r = glm::vec3(2.5f * radius) / sp;
@@ -126,7 +132,8 @@ void AddSpots(Grid &g, const PhantomSettings &s, uint32_t seed) {
 }  // namespace
 
 float HashUniform(uint32_t seed, uint64_t a, uint64_t b) {
-    uint64_t h = Mix64(Mix64(uint64_t(seed) * 0x632BE59BD9B4E019ull ^ a) ^ (b * 0x9E3779B97F4A7C15ull));
+    uint64_t h =
+        Mix64(Mix64(uint64_t(seed) * 0x632BE59BD9B4E019ull ^ a) ^ (b * 0x9E3779B97F4A7C15ull));
     return float(h >> 40) * (1.0f / 16777216.0f);
 }
 
@@ -153,15 +160,18 @@ Dataset MakePhantom(const PhantomSettings &s) {
         if (c == 2) AddSpots(g, s, seed);
 
         Volume vol(s.size, s.type, s.spacing, "um");
-        float full = s.type == VoxelType::U8 ? 255.0f : (s.type == VoxelType::U16 ? s.fullScale : 1.0f);
+        float full =
+            s.type == VoxelType::U8 ? 255.0f : (s.type == VoxelType::U16 ? s.fullScale : 1.0f);
         // Depth fading (absorption and defocus deeper in the sample), background, noise.
         ParallelFor(s.size.z, [&](int64_t z) {
-            float fade = s.size.z > 1 ? Mix(1.0f, s.depthFalloff, float(z) / float(s.size.z - 1)) : 1.0f;
+            float fade =
+                s.size.z > 1 ? Mix(1.0f, s.depthFalloff, float(z) / float(s.size.z - 1)) : 1.0f;
             for (int y = 0; y < s.size.y; ++y)
                 for (int x = 0; x < s.size.x; ++x) {
                     size_t i = vol.Index(x, y, int(z));
                     float noise = HashUniform(seed + 3u, i) + HashUniform(seed + 5u, i) - 1.0f;
-                    float v = s.background + g.v[i] * fade + s.noise * noise * (1.0f + 2.0f * g.v[i]);
+                    float v =
+                        s.background + g.v[i] * fade + s.noise * noise * (1.0f + 2.0f * g.v[i]);
                     vol.SetValue(x, y, int(z), Clamp(v, 0.0f, 1.0f) * full);
                 }
         });

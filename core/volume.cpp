@@ -11,18 +11,24 @@ namespace fluoray {
 
 const char *VoxelTypeName(VoxelType type) {
     switch (type) {
-    case VoxelType::U8: return "u8";
-    case VoxelType::U16: return "u16";
-    case VoxelType::F32: return "f32";
+        case VoxelType::U8:
+            return "u8";
+        case VoxelType::U16:
+            return "u16";
+        case VoxelType::F32:
+            return "f32";
     }
     return "?";
 }
 
 size_t VoxelBytes(VoxelType type) {
     switch (type) {
-    case VoxelType::U8: return 1;
-    case VoxelType::U16: return 2;
-    case VoxelType::F32: return 4;
+        case VoxelType::U8:
+            return 1;
+        case VoxelType::U16:
+            return 2;
+        case VoxelType::F32:
+            return 4;
     }
     return 1;
 }
@@ -33,20 +39,23 @@ Volume::Volume(glm::ivec3 size_, VoxelType type_, glm::dvec3 spacing_, std::stri
         throw Error("volume size must be positive, got " + std::to_string(size.x) + "x" +
                     std::to_string(size.y) + "x" + std::to_string(size.z));
     uint64_t n;
-    if (!CheckedProduct(uint64_t(size.x), uint64_t(size.y), uint64_t(size.z),
-                        VoxelBytes(type), &n) ||
+    if (!CheckedProduct(uint64_t(size.x), uint64_t(size.y), uint64_t(size.z), VoxelBytes(type),
+                        &n) ||
         n > (uint64_t(1) << 40))
-        throw Error("volume of " + std::to_string(size.x) + "x" + std::to_string(size.y) +
-                    "x" + std::to_string(size.z) + " voxels is too large");
+        throw Error("volume of " + std::to_string(size.x) + "x" + std::to_string(size.y) + "x" +
+                    std::to_string(size.z) + " voxels is too large");
     bytes.assign(size_t(n), std::byte{0});
 }
 
 float Volume::Value(int x, int y, int z) const {
     size_t i = Index(x, y, z);
     switch (type) {
-    case VoxelType::U8: return float(Data<uint8_t>()[i]);
-    case VoxelType::U16: return float(Data<uint16_t>()[i]);
-    case VoxelType::F32: return Data<float>()[i];
+        case VoxelType::U8:
+            return float(Data<uint8_t>()[i]);
+        case VoxelType::U16:
+            return float(Data<uint16_t>()[i]);
+        case VoxelType::F32:
+            return Data<float>()[i];
     }
     return 0.0f;
 }
@@ -54,11 +63,15 @@ float Volume::Value(int x, int y, int z) const {
 void Volume::SetValue(int x, int y, int z, float value) {
     size_t i = Index(x, y, z);
     switch (type) {
-    case VoxelType::U8: Data<uint8_t>()[i] = uint8_t(Clamp(value, 0.0f, 255.0f) + 0.5f); break;
-    case VoxelType::U16:
-        Data<uint16_t>()[i] = uint16_t(Clamp(value, 0.0f, 65535.0f) + 0.5f);
-        break;
-    case VoxelType::F32: Data<float>()[i] = value; break;
+        case VoxelType::U8:
+            Data<uint8_t>()[i] = uint8_t(Clamp(value, 0.0f, 255.0f) + 0.5f);
+            break;
+        case VoxelType::U16:
+            Data<uint16_t>()[i] = uint16_t(Clamp(value, 0.0f, 65535.0f) + 0.5f);
+            break;
+        case VoxelType::F32:
+            Data<float>()[i] = value;
+            break;
     }
 }
 
@@ -87,19 +100,23 @@ void Volume::ComputeRange() {
     size_t n = VoxelCount();
     dataMin = dataMax = 0.0f;
     switch (type) {
-    case VoxelType::U8: Range(Data<uint8_t>(), n, &dataMin, &dataMax); break;
-    case VoxelType::U16: Range(Data<uint16_t>(), n, &dataMin, &dataMax); break;
-    case VoxelType::F32: {
-        // Skip NaN and infinities: they carry no range information.
-        const float *p = Data<float>();
-        float a = std::numeric_limits<float>::max(), b = -a;
-        for (size_t i = 0; i < n; ++i)
-            if (std::isfinite(p[i])) a = std::min(a, p[i]), b = std::max(b, p[i]);
-        if (a <= b) dataMin = a, dataMax = b;
-        rangeMin = dataMin;
-        rangeMax = dataMax > dataMin ? dataMax : dataMin + 1.0f;
-        break;
-    }
+        case VoxelType::U8:
+            Range(Data<uint8_t>(), n, &dataMin, &dataMax);
+            break;
+        case VoxelType::U16:
+            Range(Data<uint16_t>(), n, &dataMin, &dataMax);
+            break;
+        case VoxelType::F32: {
+            // Skip NaN and infinities: they carry no range information.
+            const float *p = Data<float>();
+            float a = std::numeric_limits<float>::max(), b = -a;
+            for (size_t i = 0; i < n; ++i)
+                if (std::isfinite(p[i])) a = std::min(a, p[i]), b = std::max(b, p[i]);
+            if (a <= b) dataMin = a, dataMax = b;
+            rangeMin = dataMin;
+            rangeMax = dataMax > dataMin ? dataMax : dataMin + 1.0f;
+            break;
+        }
     }
 }
 
@@ -115,13 +132,15 @@ float ScalarScale(const Volume &volume) {
 
 ValueNormalization Normalization(const Volume &volume) {
     switch (volume.type) {
-    case VoxelType::U8: return {1.0f / 255.0f, 0.0f};
-    case VoxelType::U16: return {1.0f / 65535.0f, 0.0f};
-    case VoxelType::F32: {
-        float w = volume.rangeMax - volume.rangeMin;
-        if (!(w > 0.0f)) w = 1.0f;
-        return {1.0f / w, -volume.rangeMin / w};
-    }
+        case VoxelType::U8:
+            return {1.0f / 255.0f, 0.0f};
+        case VoxelType::U16:
+            return {1.0f / 65535.0f, 0.0f};
+        case VoxelType::F32: {
+            float w = volume.rangeMax - volume.rangeMin;
+            if (!(w > 0.0f)) w = 1.0f;
+            return {1.0f / w, -volume.rangeMin / w};
+        }
     }
     return {};
 }

@@ -32,9 +32,7 @@ struct Volume {
     Volume(glm::ivec3 size, VoxelType type, glm::dvec3 spacing = glm::dvec3(1.0),
            std::string unit = "um");
 
-    size_t VoxelCount() const {
-        return size_t(size.x) * size_t(size.y) * size_t(size.z);
-    }
+    size_t VoxelCount() const { return size_t(size.x) * size_t(size.y) * size_t(size.z); }
     size_t Index(int x, int y, int z) const {
         return size_t(x) + size_t(size.x) * (size_t(y) + size_t(size.y) * size_t(z));
     }
@@ -43,9 +41,13 @@ struct Volume {
     void SetValue(int x, int y, int z, float value);
 
     template <typename T>
-    T *Data() { return reinterpret_cast<T *>(bytes.data()); }
+    T *Data() {
+        return reinterpret_cast<T *>(bytes.data());
+    }
     template <typename T>
-    const T *Data() const { return reinterpret_cast<const T *>(bytes.data()); }
+    const T *Data() const {
+        return reinterpret_cast<const T *>(bytes.data());
+    }
 
     // World-space (physical) bounds: [0, size·spacing].
     Box WorldBounds() const;

@@ -1,0 +1,31 @@
+// fluoray demo [-o FILE]: renders the built-in phantom (no data file needed).
+#include <cstdio>
+
+#include "cli/command.h"
+#include "cli/render_options.h"
+#include "core/phantom.h"
+
+namespace fluoray::cli {
+
+void AddDemoCommand(CLI::App &app) {
+    auto opt = std::make_shared<RenderOptions>();
+    opt->output = "fluoray-demo.png";
+    opt->size = "768x768";
+    opt->azimuth = 25.0;
+    opt->elevation = 20.0;
+    opt->perspective = 30.0;
+    opt->zoom = 0.9;
+    CLI::App *cmd = app.add_subcommand(
+        "demo",
+        "Render the built-in confocal-like phantom: nuclei, filaments and spots in three "
+        "channels, fading with depth, with noise");
+    cmd->add_option("-o,--output", opt->output, "Output image (.png, .tif, .exr)");
+    AddRenderOptions(cmd, *opt, /*withOutput=*/false);
+    cmd->callback([opt] {
+        PhantomSettings ps;
+        Dataset ds = MakePhantom(ps);
+        RenderAndWrite(ds, *opt);
+    });
+}
+
+}  // namespace fluoray::cli

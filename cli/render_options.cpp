@@ -1,0 +1,130 @@
+#include "cli/render_options.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include "core/error.h"
+
+namespace fluoray::cli {
+
+void AddRenderOptions(CLI::App *cmd, RenderOptions &o, bool withOutput) {
+    if (withOutput)
+        cmd->add_option("-o,--output", o.output,
+                        "Output image: .png (8-bit, or --bits 16), .tif (float32, or --bits 16), "
+                        ".exr (float32 RGBA + Z)")
+            ->required();
+    cmd->add_option("--channel", o.channel, "Render only this channel (0-based)");
+    cmd->add_option("--frame", o.frame, "Time point (0-based)");
+    cmd->add_option("--mode", o.mode, "dvr, mip or cmip (colour-mapped MIP)")
+        ->check(CLI::IsMember({"dvr", "mip", "cmip"}));
+    cmd->add_option("--size", o.size, "Image size WxH (default: 512 on the long side)");
+    cmd->add_option("--view", o.view, "front, back, left, right, top or bottom")
+        ->check(CLI::IsMember({"front", "back", "left", "right", "top", "bottom"}));
+    cmd->add_option("--azimuth", o.azimuth, "Turn about the vertical axis, degrees");
+    cmd->add_option("--elevation", o.elevation, "Tilt, degrees (+90 looks from the top)");
+    cmd->add_option("--roll", o.roll, "Turn of the picture about the view direction, degrees");
+    cmd->add_flag("--ortho", o.ortho, "Orthographic projection (the default)");
+    cmd->add_option("--perspective", o.perspective,
+                    "Perspective with this vertical field of "
+                    "view in degrees");
+    cmd->add_option("--zoom", o.zoom, "Zoom (1: the volume's x-y extent fills the image)");
+    cmd->add_option("--interpolation", o.interpolation, "linear or nearest")
+        ->check(CLI::IsMember({"linear", "nearest"}));
+    cmd->add_option("--gamma3d", o.tf.gamma3d, "3D gamma (falloff), 0.1-4");
+    cmd->add_option("--offset", o.tf.offset, "Offset (saturation) m");
+    cmd->add_option("--boundary", o.tf.boundary, "Extract-boundary gradient threshold, 0-0.5");
+    cmd->add_option("--low", o.tf.low, "Low threshold, 0-1");
+    cmd->add_option("--high", o.tf.high, "High threshold, 0-1");
+    cmd->add_option("--softness", o.tf.softness, "Soft-threshold width w");
+    cmd->add_option("--alpha", o.tf.alpha, "Alpha A, 0-1");
+    cmd->add_flag("--transparent", o.tf.transparent, "Alpha power 2");
+    cmd->add_flag("--invert", o.tf.invert, "Invert intensities");
+    cmd->add_option("--luminance", o.tf.luminance, "Luminance L of the channel colour");
+    cmd->add_option("--color", o.color, "Channel colour R,G,B in 0-1")->delimiter(',')->expected(3);
+    cmd->add_option("--sample-rate", o.tf.sampleRate, "Samples per voxel along the ray, 0.1-5");
+    cmd->add_flag("--shading", o.tf.shading, "Headlight shading inside DVR");
+    cmd->add_option("--low-shading", o.tf.lowShading, "Low shading, 0-2");
+    cmd->add_option("--high-shading", o.tf.highShading, "High shading (specular exponent), 0-10");
+    cmd->add_option("--colormap", o.colormap, "Colour map for --mode cmip");
+    cmd->add_option("--colormap-range", o.colormapRange, "LO,HI mapped to the colour map")
+        ->delimiter(',')
+        ->expected(2);
+    cmd->add_option("--colormap-source", o.colormapSource, "intensity, x, y, z or gradient")
+        ->check(CLI::IsMember({"intensity", "x", "y", "z", "gradient"}));
+    cmd->add_option("--background", o.background, "Background colour R,G,B in 0-1")
+        ->delimiter(',')
+        ->expected(3);
+    cmd->add_option("--threads", o.threads, "Worker threads (0: all cores)");
+    cmd->add_option("--bits", o.bits, "Output bits: 8 or 16 for PNG, 16 or 32 for TIFF")
+        ->check(CLI::IsMember({8, 16, 32}));
+}
+
+void ParseSize(const std::string &text, int *w, int *h) {
+    int a = 0, b = 0;
+    char x = 0, extra = 0;
+    if (std::sscanf(text.c_str(), "%d%c%d%c", &a, &x, &b, &extra) != 3 || (x != 'x' && x != 'X'))
+        throw Error("--size: expected WxH, got \"" + text + "\"");
+    if (a < 1 || b < 1 || a > 16384 || b > 16384)
+        throw Error("--size: each side must be 1 to 16384 pixels, got \"" + text + "\"");
+    *w = a, *h = b;
+}
+
+CameraSettings MakeCameraSettings(const RenderOptions &o) {
+    CameraSettings cs;
+    auto given = [](double v) { return !std::isnan(v); };
+    if (given(o.azimuth) || given(o.elevation) || given(o.roll))
+        cs.angles =
+            ViewAngles{given(o.azimuth) ? o.azimuth : 0.0, given(o.elevation) ? o.elevation : 0.0,
+                       given(o.roll) ? o.roll : 0.0};
+    else if (!NamedView(o.view.c_str(), &cs.angles))
+        throw Error("--view: unknown view \"" + o.view + "\"");
+    if (o.ortho && o.perspective > 0.0) throw Error("--ortho and --perspective exclude each other");
+    if (o.perspective != 0.0) {
+        if (!(o.perspective > 0.0 && o.perspective < 170.0))
+            throw Error("--perspective: field of view must be in (0, 170) degrees");
+        cs.projection = Projection::Perspective;
+        cs.fovYDeg = o.perspective;
+    }
+    if (!(o.zoom > 0.0) || !std::isfinite(o.zoom)) throw Error("--zoom: must be positive");
+    cs.zoom = o.zoom;
+    return cs;
+}
+
+MarchSettings MakeMarchSettings(const RenderOptions &o) {
+    MarchSettings ms;
+    if (!ParseRenderMode(o.mode.c_str(), &ms.mode))
+        throw Error("--mode: unknown \"" + o.mode + "\"");
+    ms.interpolation =
+        o.interpolation == "nearest" ? Interpolation::Nearest : Interpolation::Linear;
+    if (!ParseColormapSource(o.colormapSource.c_str(), &ms.colormapSource))
+        throw Error("--colormap-source: unknown \"" + o.colormapSource + "\"");
+    if (o.colormapRange.size() == 2) {
+        ms.colormapLow = o.colormapRange[0];
+        ms.colormapHigh = o.colormapRange[1];
+        if (!(ms.colormapHigh != ms.colormapLow))
+            throw Error("--colormap-range: LO and HI must differ");
+    }
+    return ms;
+}
+
+void CheckTransferFunction(const TransferFunction &tf) {
+    auto range = [](const char *flag, float v, float lo, float hi) {
+        if (!(v >= lo && v <= hi))
+            throw Error(std::string(flag) + ": " + std::to_string(v) + " is outside " +
+                        std::to_string(lo) + " to " + std::to_string(hi));
+    };
+    range("--gamma3d", tf.gamma3d, 0.01f, 10.0f);
+    range("--offset", tf.offset, 1e-4f, 100.0f);
+    range("--boundary", tf.boundary, 0.0f, 1.0f);
+    range("--low", tf.low, 0.0f, 1.0f);
+    range("--high", tf.high, 0.0f, 1.0f);
+    range("--softness", tf.softness, 0.0f, 1.0f);
+    range("--alpha", tf.alpha, 0.0f, 1.0f);
+    range("--luminance", tf.luminance, 0.0f, 10.0f);
+    range("--sample-rate", tf.sampleRate, 0.01f, 16.0f);
+    range("--low-shading", tf.lowShading, 0.0f, 2.0f);
+    range("--high-shading", tf.highShading, 0.0f, 100.0f);
+    for (int i = 0; i < 3; ++i) range("--color", tf.color[i], 0.0f, 1.0f);
+}
+
+}  // namespace fluoray::cli

@@ -1,0 +1,249 @@
+#include "raymarch/integrator.h"
+
+#include <cmath>
+
+namespace fluoray {
+
+float HeadlightShading(float lambda, float a, float ns) {
+    float p = 0.3f + 0.7f * lambda + std::pow(lambda, ns);  // ks = 1
+    return a < 1.0f ? a * p + 1.0f - a : (a - 1.0f) * lambda + (2.0f - a) * p;
+}
+
+MarchContext CommitMarch(const Volume &volume, const TransferFunction &tfIn,
+                         const MarchSettings &settings, const Camera &camera) {
+    MarchContext ctx;
+    ctx.volume = &volume;
+    ctx.settings = settings;
+    ctx.camera = camera;
+    float rate = tfIn.sampleRate > 0.0f ? tfIn.sampleRate : 1.0f;
+    ctx.stepIndex = 1.0f / rate;
+
+    TransferFunction tf = tfIn;
+    float k = 1.0f / rate;  // DVR opacity correction, k = Δ/Δ0
+    if (settings.mode != RenderMode::Dvr) {
+        // Plain MIP ([C], spec section 3): A = 1, thresholds 0/1, boundary 0, colour
+        // value 1, no opacity correction. Colour-mapped MIP renders a white MIP with
+        // γ = 1 and offset 1; the 2D pass colours it.
+        tf.alpha = 1.0f;
+        tf.low = 0.0f;
+        tf.high = 1.0f;
+        tf.softness = 0.0f;
+        tf.boundary = 0.0f;
+        tf.luminance = 1.0f;
+        tf.shading = false;
+        tf.alphaEnabled = true;
+        k = 1.0f;
+        if (settings.mode == RenderMode::Cmip) {
+            tf.color = glm::vec3(1.0f);
+            tf.gamma3d = 1.0f;
+            tf.offset = 1.0f;
+        }
+    }
+    ctx.tf = CommitTransferFunction(tf, volume, k);
+    ctx.shading = tf.shading && settings.mode == RenderMode::Dvr;
+    ctx.shadingSpecular = tf.highShading;
+    ctx.shadingAmbient = 2.0f - tf.lowShading;
+    ctx.needGradient =
+        tf.boundary > 0.0f || ctx.shading ||
+        (settings.mode == RenderMode::Cmip && settings.colormapSource == ColormapSource::Gradient);
+    ctx.gradientScale = 0.5f * std::fabs(ctx.tf.s) * ctx.tf.normScale;
+
+    ctx.spacing = glm::vec3(volume.spacing);
+    ctx.invSpacing = 1.0f / ctx.spacing;
+    ctx.gridSize = glm::vec3(volume.size);
+    Box world = volume.WorldBounds();
+    glm::vec3 lo = glm::clamp(glm::min(settings.clip.lo, settings.clip.hi), 0.0f, 1.0f);
+    glm::vec3 hi = glm::clamp(glm::max(settings.clip.lo, settings.clip.hi), 0.0f, 1.0f);
+    ctx.worldClip.lo = world.lo + lo * world.Size();
+    ctx.worldClip.hi = world.lo + hi * world.Size();
+
+    // Near and far eye depths of the clip box: the fog range and the depth units of the
+    // shadow pass.
+    float dn = kInfinity, df = -kInfinity;
+    for (int c = 0; c < 8; ++c) {
+        glm::vec3 p((c & 1) ? ctx.worldClip.hi.x : ctx.worldClip.lo.x,
+                    (c & 2) ? ctx.worldClip.hi.y : ctx.worldClip.lo.y,
+                    (c & 4) ? ctx.worldClip.hi.z : ctx.worldClip.lo.z);
+        float d = camera.Depth(p);
+        dn = std::min(dn, d), df = std::max(df, d);
+    }
+    ctx.depthNear = camera.projection == Projection::Perspective ? std::max(dn, 1e-3f) : dn;
+    ctx.depthFar = std::max(df, ctx.depthNear + 1e-6f);
+    return ctx;
+}
+
+namespace {
+
+struct RaySetup {
+    bool hit = false;
+    float t0 = 0.0f, dt = 0.0f;
+    int samples = 0;
+    glm::vec3 oIndex{0.0f}, dIndex{0.0f};
+    float depth0 = 0.0f, depthPerT = 0.0f;  // eye depth = depth0 + t·depthPerT
+};
+
+RaySetup SetupRay(const Ray &ray, const MarchContext &ctx) {
+    RaySetup r;
+    float t0, t1;
+    if (!IntersectBox(ray, ctx.worldClip, &t0, &t1)) return r;
+    // Index space: p = world/spacing − ½ puts voxel centres on integers.
+    r.oIndex = ray.o * ctx.invSpacing - 0.5f;
+    r.dIndex = ray.d * ctx.invSpacing;
+    float lenIndex = glm::length(r.dIndex);
+    if (!(lenIndex > 0.0f)) return r;
+    r.dt = ctx.stepIndex / lenIndex;
+    r.t0 = t0;
+    // Sample j sits at t0 + (j + ½)·dt and must lie before t1.
+    r.samples = int(std::ceil((t1 - t0) / r.dt - 0.5f));
+    r.hit = r.samples > 0;
+    r.depth0 = ctx.camera.Depth(ray.o);
+    r.depthPerT = float(glm::dot(glm::dvec3(ray.d), ctx.camera.forward));
+    return r;
+}
+
+float Fog(const MarchContext &ctx, float depth) {
+    float z = Saturate((depth - ctx.depthNear) / (ctx.depthFar - ctx.depthNear));
+    float f = 1.0f - std::exp(-(2.5f * z) * (2.5f * z));
+    return f * ctx.settings.fog;
+}
+
+template <typename T>
+PixelResult IntegrateDvr(const Ray &ray, const MarchContext &ctx, const RaySetup &r) {
+    const VoxelGrid<T> grid(*ctx.volume);
+    const TransferFunctionConstants &tf = ctx.tf;
+    const Interpolation interp = ctx.settings.interpolation;
+    PixelResult out;
+    glm::vec4 acc(0.0f);
+    bool depthSet = false;
+    for (int j = 0; j < r.samples; ++j) {
+        float t = r.t0 + (float(j) + 0.5f) * r.dt;
+        glm::vec3 p = r.oIndex + t * r.dIndex;
+        float x = Sample(grid, p, interp) * tf.normScale + tf.normBias;
+        glm::vec3 delta(0.0f);
+        float g = 0.0f;
+        if (ctx.needGradient) {
+            delta = CentralDifference(grid, p, interp);
+            g = ctx.gradientScale * glm::length(delta);
+        }
+        float v, tt;
+        glm::vec4 c;
+        if (EvaluateIntensity(tf, x, g, &v, &tt)) {
+            c = SampleColor(tf, tt);
+            if (ctx.shading) {
+                glm::vec3 n = delta * ctx.spacing;
+                float len = glm::length(n);
+                // A flat neighbourhood has no normal; it is left unshaded.
+                if (len > 0.0f) {
+                    float lambda = std::fabs(glm::dot(ray.d, n / len));
+                    float s = HeadlightShading(lambda, ctx.shadingAmbient, ctx.shadingSpecular);
+                    c.r *= s, c.g *= s, c.b *= s;
+                }
+            }
+            if (ctx.settings.fog > 0.0f) {
+                float f = Fog(ctx, r.depth0 + t * r.depthPerT);
+                c.r *= 1.0f - f, c.g *= 1.0f - f, c.b *= 1.0f - f;
+            }
+            if (ctx.settings.surfaceDepth && out.surfaceDepth == kInfinity &&
+                tt * tt * tf.alpha >= 0.05f)
+                out.surfaceDepth = r.depth0 + t * r.depthPerT;
+        } else if (tf.solid) {
+            c = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
+        } else {
+            continue;
+        }
+        // Front-to-back "over" on premultiplied colour.
+        float transmit = 1.0f - acc.a;
+        acc.r += transmit * c.r;
+        acc.g += transmit * c.g;
+        acc.b += transmit * c.b;
+        acc.a += transmit * c.a;
+        if (!depthSet && acc.a > 0.5f) {
+            out.depth = r.depth0 + t * r.depthPerT;
+            depthSet = true;
+        }
+        if (acc.a >= ctx.settings.earlyTermination) break;
+    }
+    out.rgba = acc;
+    return out;
+}
+
+template <typename T>
+PixelResult IntegrateMip(const Ray &ray, const MarchContext &ctx, const RaySetup &r) {
+    (void)ray;
+    const VoxelGrid<T> grid(*ctx.volume);
+    const TransferFunctionConstants &tf = ctx.tf;
+    const Interpolation interp = ctx.settings.interpolation;
+    const bool cmip = ctx.settings.mode == RenderMode::Cmip;
+    PixelResult out;
+    glm::vec4 mx(0.0f);
+    float best = 0.0f, bestV = 0.0f, bestT = 0.0f;
+    glm::vec3 bestP(0.0f);
+    for (int j = 0; j < r.samples; ++j) {
+        float t = r.t0 + (float(j) + 0.5f) * r.dt;
+        glm::vec3 p = r.oIndex + t * r.dIndex;
+        float x = Sample(grid, p, interp) * tf.normScale + tf.normBias;
+        float v, tt;
+        if (!EvaluateIntensity(tf, x, 0.0f, &v, &tt)) continue;
+        glm::vec4 c = SampleColor(tf, tt);
+        mx = glm::max(mx, c);
+        if (ctx.settings.surfaceDepth && out.surfaceDepth == kInfinity &&
+            tt * tt * tf.alpha >= 0.05f)
+            out.surfaceDepth = r.depth0 + t * r.depthPerT;
+        // The brightest sample (first one on ties) carries depth and the attribute.
+        if (tt > best) best = tt, bestV = v, bestT = t, bestP = p;
+    }
+    out.rgba = mx;
+    if (best > 0.0f) {
+        out.maxValue = best;
+        out.depth = r.depth0 + bestT * r.depthPerT;
+        if (cmip) {
+            const MarchSettings &s = ctx.settings;
+            float a = 0.0f;
+            switch (s.colormapSource) {
+                case ColormapSource::Intensity:
+                    a = bestV;
+                    break;
+                // [C]: coordinates enter as 1 − coord, coord normalised to [0, 1].
+                case ColormapSource::X:
+                    a = 1.0f - (bestP.x + 0.5f) / ctx.gridSize.x;
+                    break;
+                case ColormapSource::Y:
+                    a = 1.0f - (bestP.y + 0.5f) / ctx.gridSize.y;
+                    break;
+                case ColormapSource::Z:
+                    a = 1.0f - (bestP.z + 0.5f) / ctx.gridSize.z;
+                    break;
+                case ColormapSource::Gradient:
+                    a = ctx.gradientScale * glm::length(CentralDifference(grid, bestP, interp));
+                    break;
+            }
+            float range = s.colormapHigh - s.colormapLow;
+            out.attribute = Saturate(range != 0.0f ? (a - s.colormapLow) / range : 0.0f);
+        }
+    }
+    return out;
+}
+
+template <typename T>
+PixelResult IntegrateTyped(const Ray &ray, const MarchContext &ctx) {
+    RaySetup r = SetupRay(ray, ctx);
+    if (!r.hit) return PixelResult{};
+    if (ctx.settings.mode == RenderMode::Dvr) return IntegrateDvr<T>(ray, ctx, r);
+    return IntegrateMip<T>(ray, ctx, r);
+}
+
+}  // namespace
+
+PixelResult IntegrateRay(const Ray &ray, const MarchContext &ctx) {
+    switch (ctx.volume->type) {
+        case VoxelType::U8:
+            return IntegrateTyped<uint8_t>(ray, ctx);
+        case VoxelType::U16:
+            return IntegrateTyped<uint16_t>(ray, ctx);
+        case VoxelType::F32:
+            return IntegrateTyped<float>(ray, ctx);
+    }
+    return PixelResult{};
+}
+
+}  // namespace fluoray

@@ -1,0 +1,35 @@
+// What a march computes, besides the transfer function: the mode, interpolation, early
+// termination, the extra per-pixel outputs and the clip box.
+#pragma once
+
+#include "core/box.h"
+#include "raymarch/sampler.h"
+
+namespace fluoray {
+
+enum class RenderMode { Dvr, Mip, Cmip };
+// The projected attribute u of colour-mapped MIP (spec section 3).
+enum class ColormapSource { Intensity, X, Y, Z, Gradient };
+
+const char *RenderModeName(RenderMode mode);
+bool ParseRenderMode(const char *name, RenderMode *mode);
+bool ParseColormapSource(const char *name, ColormapSource *source);
+
+struct MarchSettings {
+    RenderMode mode = RenderMode::Dvr;
+    Interpolation interpolation = Interpolation::Linear;
+    // DVR stops a ray once its accumulated alpha reaches this (what is left can change a
+    // pixel by at most 1 − earlyTermination). Above 1: never stop early.
+    float earlyTermination = 0.999f;
+    // Fill ChannelImage::surfaceDepth (for the shadow overlay).
+    bool surfaceDepth = false;
+    // Colour-mapped MIP: the attribute and the range mapped to u in [0, 1].
+    ColormapSource colormapSource = ColormapSource::Intensity;
+    float colormapLow = 0.0f, colormapHigh = 1.0f;
+    // Clip box as fractions of the volume per axis ([0,1]³ = no clipping).
+    Box clip{glm::vec3(0.0f), glm::vec3(1.0f)};
+    // Fog / depth attenuation intensity ([C], spec section 1); 0 = off.
+    float fog = 0.0f;
+};
+
+}  // namespace fluoray
