@@ -17,20 +17,41 @@ struct TiffPageInfo {
     int width = 0, height = 0;
     int bitsPerSample = 0;
     int samplesPerPixel = 1;
-    int sampleFormat = 1;   // 1 uint, 2 int, 3 float (TIFF SampleFormat)
-    int photometric = 1;    // TIFF Photometric (3 = palette)
-    int planarConfig = 1;   // 1 contiguous, 2 separate
+    int sampleFormat = 1;  // 1 uint, 2 int, 3 float (TIFF SampleFormat)
+    int photometric = 1;   // TIFF Photometric (3 = palette)
+    int planarConfig = 1;  // 1 contiguous, 2 separate
     int compression = 1;
     bool tiled = false;
-    int subfileType = 0;    // TIFFTAG_SUBFILETYPE (1 = reduced-resolution thumbnail)
+    int subfileType = 0;  // TIFFTAG_SUBFILETYPE (1 = reduced-resolution thumbnail)
     double xResolution = 0, yResolution = 0;
     int resolutionUnit = 0;
     std::string imageDescription;
+    // Layout, for readers that need the raw data (e.g. ImageJ's contiguous >4 GB files).
+    uint64_t ifdOffset = 0;
+    int rowsPerStrip = 0;               // strips only; clamped to height
+    int tileWidth = 0, tileHeight = 0;  // tiles only
+    // Per strip (or tile): file offset and stored byte count, in TIFF order (planar
+    // separate: all chunks of sample 0, then sample 1, ...).
+    std::vector<uint64_t> chunkOffsets, chunkByteCounts;
 };
+
+// One IFD entry as stored: TIFF field type, value count and the value bytes, each element
+// converted to host byte order (RATIONALs as two 32-bit halves).
+struct TiffTag {
+    uint16_t type = 0;
+    uint64_t count = 0;
+    std::vector<uint8_t> bytes;
+};
+
+// Safety limits (see tiff.cpp). A compressed page may decode to at most
+// MaxCompressionRatio(compression) × its stored bytes + kCompressionSlackBytes; an
+// uncompressed one must store every byte it decodes to.
+uint64_t MaxCompressionRatio(int compression);
+constexpr uint64_t kCompressionSlackBytes = uint64_t(1) << 20;
 
 // One open TIFF file (from disk or from memory). Page = IFD.
 class TiffFile {
-public:
+  public:
     // Opens a file; throws fluoray::Error naming `path` on failure.
     explicit TiffFile(const std::string &path);
     // Opens TIFF bytes held in memory (e.g. a stream inside an OIB); `name` is used in
@@ -43,17 +64,32 @@ public:
     const std::string &Name() const { return name_; }
     int PageCount() const;
     const TiffPageInfo &Page(int page) const;
-    // Raw bytes of a tag of a page (e.g. CZ_LSMINFO 34412); false when absent.
+    // Raw bytes of a tag of a page (e.g. CZ_LSMINFO 34412); false when absent. Read from
+    // the IFD entry itself, so private tags work like any other; multi-byte elements are
+    // in host byte order (see TiffTag).
     bool TagBytes(int page, uint32_t tag, std::vector<uint8_t> *bytes) const;
+    bool Tag(int page, uint32_t tag, TiffTag *out) const;
     // Decodes one page into dst: width·height·samplesPerPixel samples of
     // bitsPerSample/8 bytes each, samples interleaved (planar pages are interleaved
-    // here), rows top to bottom. dstBytes must equal that size.
+    // here), rows top to bottom. dstBytes must equal that size. Multi-byte samples are
+    // in host byte order. Thread safe (calls are serialised).
     void ReadPage(int page, void *dst, size_t dstBytes) const;
+    // Throws unless the page's pixels can be decoded and are justified by the file (the
+    // chunks lie inside it and, uncompressed, cover the page; compressed, within
+    // MaxCompressionRatio). ReadPage checks this itself; a reader calls it for every page
+    // before allocating.
+    void CheckPageData(int page) const;
+    // Reads n bytes at offset of the file or buffer; false when they lie outside it.
+    bool ReadBytes(uint64_t offset, void *dst, size_t n) const;
+    bool BigEndian() const;  // "MM" byte order
+    bool BigTiff() const;
     // Size of the file or buffer in bytes (bounds every allocation a reader makes).
     uint64_t FileSize() const { return fileSize_; }
 
-private:
-    struct Impl;
+    struct Impl;  // opaque: the byte source and the libtiff handle
+
+  private:
+    void Open();
     std::unique_ptr<Impl> impl_;
     std::string name_;
     uint64_t fileSize_ = 0;
