@@ -1,0 +1,574 @@
+#include "io/nrrd.h"
+
+#include <cmath>
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include "io/raw.h"
+
+namespace fluoray {
+
+namespace {
+
+// NRRD Header ----------------------------------------------------------------------------
+
+struct NrrdHeader {
+    std::map<std::string, std::string> fields;  // field name (canonical) → value
+    std::vector<std::pair<std::string, std::string>> keyValues;
+    std::vector<std::string> dataFiles;  // LIST entries, in order
+    size_t headerBytes = 0;              // where attached data begin
+    bool endOfFile = false;              // the header ran to the end of the file
+};
+
+// Old and alternative spellings map onto one name.
+std::string CanonicalField(std::string f) {
+    f = Lower(Trim(f));
+    if (f == "datafile") return "data file";
+    if (f == "lineskip") return "line skip";
+    if (f == "byteskip") return "byte skip";
+    if (f == "centerings") return "centers";
+    if (f == "axismins") return "axis mins";
+    if (f == "axismaxs") return "axis maxs";
+    if (f == "oldmin") return "old min";
+    if (f == "oldmax") return "old max";
+    return f;
+}
+
+NrrdHeader ParseHeader(const std::string &path, const ByteView &bytes) {
+    NrrdHeader h;
+    if (bytes.Size() < 8 || std::memcmp(bytes.Data(), "NRRD000", 7) != 0 || bytes.Data()[7] < '1' ||
+        bytes.Data()[7] > '9')
+        throw FileError(path, "not a NRRD file (no \"NRRD000N\" magic)");
+    size_t pos = 0, n = bytes.Size();
+    bool first = true, inList = false;
+    const char *text = reinterpret_cast<const char *>(bytes.Data());
+    while (true) {
+        if (pos >= n) {
+            h.endOfFile = true;
+            h.headerBytes = n;
+            break;
+        }
+        size_t eol = pos;
+        while (eol < n && text[eol] != '\n') ++eol;
+        std::string line(text + pos, eol - pos);
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+        pos = eol < n ? eol + 1 : n;
+        if (first) {  // the magic line
+            first = false;
+            continue;
+        }
+        if (line.empty()) {  // the blank line ending an attached header
+            h.headerBytes = pos;
+            break;
+        }
+        if (line.size() > 65536) throw FileError(path, "header line longer than 64 KiB");
+        if (inList) {
+            h.dataFiles.push_back(Trim(line));
+            continue;
+        }
+        if (line[0] == '#') continue;
+        size_t kv = line.find(":=");
+        size_t colon = line.find(": ");
+        if (kv != std::string::npos && (colon == std::string::npos || kv < colon)) {
+            h.keyValues.emplace_back(line.substr(0, kv), line.substr(kv + 2));
+            continue;
+        }
+        if (colon == std::string::npos) {
+            // "field:" with an empty value is allowed at the end of a line.
+            if (!line.empty() && line.back() == ':')
+                colon = line.size() - 1;
+            else
+                throw FileError(path, "bad header line \"" + line.substr(0, 80) + "\"");
+        }
+        std::string field = CanonicalField(line.substr(0, colon));
+        std::string value = colon + 2 <= line.size() ? Trim(line.substr(colon + 2)) : "";
+        if (h.fields.count(field)) throw FileError(path, "field \"" + field + "\" given twice");
+        h.fields[field] = value;
+        if (field == "data file") {
+            std::istringstream ss(value);
+            std::string first;
+            ss >> first;
+            if (first == "LIST") inList = true;
+        }
+    }
+    return h;
+}
+
+std::vector<std::string> Words(const std::string &s) {
+    std::vector<std::string> w;
+    std::istringstream ss(s);
+    std::string t;
+    while (ss >> t) w.push_back(t);
+    return w;
+}
+
+// "(1,0,0) (0,1.5,0) none" → vectors; "none" gives an empty vector.
+std::vector<std::vector<double>> ParseVectors(const std::string &path, const std::string &s) {
+    std::vector<std::vector<double>> out;
+    size_t i = 0;
+    while (i < s.size()) {
+        if (std::isspace(static_cast<unsigned char>(s[i]))) {
+            ++i;
+            continue;
+        }
+        if (s.compare(i, 4, "none") == 0) {
+            out.emplace_back();
+            i += 4;
+            continue;
+        }
+        if (s[i] != '(') throw FileError(path, "bad vector list \"" + s.substr(0, 80) + "\"");
+        size_t close = s.find(')', i);
+        if (close == std::string::npos)
+            throw FileError(path, "unclosed vector in \"" + s.substr(0, 80) + "\"");
+        std::vector<double> v;
+        std::stringstream ss(s.substr(i + 1, close - i - 1));
+        std::string comp;
+        while (std::getline(ss, comp, ',')) {
+            double d;
+            if (!ParseDouble(comp, &d))
+                throw FileError(path, "bad vector component \"" + Trim(comp) + "\"");
+            v.push_back(d);
+        }
+        out.push_back(v);
+        i = close + 1;
+    }
+    return out;
+}
+
+// "\"microns\" \"microns\" \"microns\"" → the strings.
+std::vector<std::string> ParseQuoted(const std::string &s) {
+    std::vector<std::string> out;
+    size_t i = 0;
+    while ((i = s.find('"', i)) != std::string::npos) {
+        size_t j = s.find('"', i + 1);
+        if (j == std::string::npos) break;
+        out.push_back(s.substr(i + 1, j - i - 1));
+        i = j + 1;
+    }
+    if (out.empty()) out = Words(s);
+    return out;
+}
+
+bool ParseType(std::string t, SampleType *type) {
+    t = Lower(Trim(t));
+    static const std::pair<const char *, SampleType> kTypes[] = {
+        {"signed char", SampleType::I8},
+        {"int8", SampleType::I8},
+        {"int8_t", SampleType::I8},
+        {"uchar", SampleType::U8},
+        {"unsigned char", SampleType::U8},
+        {"uint8", SampleType::U8},
+        {"uint8_t", SampleType::U8},
+        {"short", SampleType::I16},
+        {"short int", SampleType::I16},
+        {"signed short", SampleType::I16},
+        {"signed short int", SampleType::I16},
+        {"int16", SampleType::I16},
+        {"int16_t", SampleType::I16},
+        {"ushort", SampleType::U16},
+        {"unsigned short", SampleType::U16},
+        {"unsigned short int", SampleType::U16},
+        {"uint16", SampleType::U16},
+        {"uint16_t", SampleType::U16},
+        {"int", SampleType::I32},
+        {"signed int", SampleType::I32},
+        {"int32", SampleType::I32},
+        {"int32_t", SampleType::I32},
+        {"uint", SampleType::U32},
+        {"unsigned int", SampleType::U32},
+        {"uint32", SampleType::U32},
+        {"uint32_t", SampleType::U32},
+        {"longlong", SampleType::I64},
+        {"long long", SampleType::I64},
+        {"long long int", SampleType::I64},
+        {"signed long long", SampleType::I64},
+        {"signed long long int", SampleType::I64},
+        {"int64", SampleType::I64},
+        {"int64_t", SampleType::I64},
+        {"ulonglong", SampleType::U64},
+        {"unsigned long long", SampleType::U64},
+        {"unsigned long long int", SampleType::U64},
+        {"uint64", SampleType::U64},
+        {"uint64_t", SampleType::U64},
+        {"float", SampleType::F32},
+        {"double", SampleType::F64},
+    };
+    for (const auto &[name, st] : kTypes)
+        if (t == name) {
+            *type = st;
+            return true;
+        }
+    return false;
+}
+
+bool SpatialKind(const std::string &kind) {
+    std::string k = Lower(kind);
+    return k.empty() || k == "domain" || k == "space" || k == "???" || k == "none";
+}
+
+// Expands "data file: name%03d.raw 1 10 1 [subdim]" into names; only %d with optional
+// zero padding and width is accepted (the format is never passed to printf).
+std::vector<std::string> ExpandPattern(const std::string &path, const std::vector<std::string> &w) {
+    const std::string &fmt = w[0];
+    int64_t lo, hi, step;
+    if (w.size() < 4 || !ParseInt64(w[1], &lo) || !ParseInt64(w[2], &hi) ||
+        !ParseInt64(w[3], &step) || step == 0)
+        throw FileError(path, "bad \"data file\" pattern \"" + fmt + "\"");
+    size_t pct = fmt.find('%');
+    size_t j = pct + 1;
+    bool zero = j < fmt.size() && fmt[j] == '0';
+    if (zero) ++j;
+    int width = 0;
+    while (j < fmt.size() && std::isdigit(static_cast<unsigned char>(fmt[j])) && width < 100)
+        width = width * 10 + (fmt[j++] - '0');
+    if (j >= fmt.size() || fmt[j] != 'd' || fmt.find('%', j) != std::string::npos)
+        throw FileError(path, "unsupported \"data file\" pattern \"" + fmt + "\"");
+    int64_t count = (hi - lo) / step + 1;
+    if (count <= 0 || count > 1000000)
+        throw FileError(path, "bad \"data file\" range " + w[1] + ".." + w[2]);
+    std::vector<std::string> names;
+    for (int64_t i = 0; i < count; ++i) {
+        std::string num = std::to_string(std::llabs(lo + i * step));
+        if (int(num.size()) < width) num.insert(0, size_t(width) - num.size(), zero ? '0' : ' ');
+        if (lo + i * step < 0) num.insert(0, "-");
+        names.push_back(fmt.substr(0, pct) + num + fmt.substr(j + 1));
+    }
+    return names;
+}
+
+// Skips `lines` lines from the start of bytes; returns the offset after them.
+size_t SkipLines(const std::string &name, const ByteView &b, int64_t lines) {
+    size_t pos = 0;
+    for (int64_t i = 0; i < lines; ++i) {
+        const void *nl = std::memchr(b.Data() + pos, '\n', b.Size() - pos);
+        if (!nl)
+            throw FileError(name,
+                            "truncated: fewer lines than \"line skip\" " + std::to_string(lines));
+        pos = size_t(static_cast<const uint8_t *>(nl) - b.Data()) + 1;
+    }
+    return pos;
+}
+
+// Parses ascii samples into native little-endian binary of `type`.
+void ParseAscii(const std::string &name, const ByteView &b, SampleType type, size_t count,
+                std::vector<uint8_t> *out) {
+    // Every number takes at least two bytes with its separator: a bound before allocating.
+    if (count > b.Size() / 2 + 1)
+        throw FileError(
+            name, "truncated: ascii data too short for " + std::to_string(count) + " samples");
+    out->assign(count * SampleBytes(type), 0);
+    const char *p = reinterpret_cast<const char *>(b.Data()), *e = p + b.Size();
+    for (size_t i = 0; i < count; ++i) {
+        while (p < e && (std::isspace(static_cast<unsigned char>(*p)) || *p == ',')) ++p;
+        const char *q = p;
+        while (q < e && !std::isspace(static_cast<unsigned char>(*q)) && *q != ',') ++q;
+        double d;
+        if (p == e || !ParseDouble(std::string(p, q), &d))
+            throw FileError(name, "bad or missing ascii sample " + std::to_string(i));
+        uint8_t *dst = out->data() + i * SampleBytes(type);
+        auto put = [&](auto v) { std::memcpy(dst, &v, sizeof v); };
+        switch (type) {
+            case SampleType::U8:
+                put(uint8_t(d));
+                break;
+            case SampleType::I8:
+                put(int8_t(d));
+                break;
+            case SampleType::U16:
+                put(uint16_t(d));
+                break;
+            case SampleType::I16:
+                put(int16_t(d));
+                break;
+            case SampleType::U32:
+                put(uint32_t(d));
+                break;
+            case SampleType::I32:
+                put(int32_t(d));
+                break;
+            case SampleType::U64:
+                put(uint64_t(d));
+                break;
+            case SampleType::I64:
+                put(int64_t(d));
+                break;
+            case SampleType::F32:
+                put(float(d));
+                break;
+            case SampleType::F64:
+                put(d);
+                break;
+        }
+        p = q;
+    }
+}
+
+}  // namespace
+
+Dataset ReadNrrd(const std::string &path, const ReadOptions &options) {
+    MappedFile file(path);
+    ByteView bytes(path, file.Data(), file.Size());
+    NrrdHeader h = ParseHeader(path, bytes);
+    auto field = [&](const char *name) -> std::string {
+        auto it = h.fields.find(name);
+        return it == h.fields.end() ? std::string() : it->second;
+    };
+    auto require = [&](const char *name) {
+        std::string v = field(name);
+        if (v.empty()) throw FileError(path, std::string("missing field \"") + name + "\"");
+        return v;
+    };
+
+    // Step 1: type, dimension and sizes.
+    SampleType type;
+    if (!ParseType(require("type"), &type))
+        throw FileError(path, "unsupported type \"" + field("type") + "\"");
+    int64_t dim;
+    if (!ParseInt64(require("dimension"), &dim) || dim < 1 || dim > 16)
+        throw FileError(path, "bad dimension \"" + field("dimension") + "\"");
+    std::vector<std::string> sizeWords = Words(require("sizes"));
+    if (int64_t(sizeWords.size()) != dim)
+        throw FileError(path, "\"sizes\" has " + std::to_string(sizeWords.size()) +
+                                  " entries for dimension " + std::to_string(dim));
+    std::vector<int64_t> sizes(static_cast<size_t>(dim));
+    for (int64_t i = 0; i < dim; ++i)
+        if (!ParseInt64(sizeWords[size_t(i)], &sizes[size_t(i)]) || sizes[size_t(i)] <= 0 ||
+            sizes[size_t(i)] > (int64_t(1) << 31) - 1)
+            throw FileError(path, "bad size \"" + sizeWords[size_t(i)] + "\"");
+    // Axes of size 1 beyond the third carry nothing; drop them from the end.
+    while (sizes.size() > 2 && sizes.back() == 1 && sizes.size() > 4) sizes.pop_back();
+    dim = int64_t(sizes.size());
+    if (dim < 2 || dim > 4)
+        throw FileError(path, "dimension " + std::to_string(dim) + " not supported (2 to 4)");
+
+    std::vector<std::string> kinds = Words(field("kinds"));
+    kinds.resize(size_t(dim));
+    std::vector<std::vector<double>> directions;
+    if (!field("space directions").empty()) {
+        directions = ParseVectors(path, field("space directions"));
+        if (directions.size() < size_t(dim)) directions.resize(size_t(dim));
+    }
+
+    // Step 2: which file axis is x, y, z, channel, time.
+    enum Role { kX, kY, kZ, kC, kT, kNone };
+    std::vector<Role> roles(size_t(dim), kNone);
+    auto nonSpatial = [&](size_t a) {
+        return !SpatialKind(kinds[a]) ||
+               (kinds[a].empty() && !directions.empty() && directions[a].empty());
+    };
+    auto extraRole = [&](size_t a) { return Lower(kinds[a]) == "time" ? kT : kC; };
+    size_t first = 0;
+    if (dim >= 3 && nonSpatial(0)) {
+        roles[0] = extraRole(0);
+        first = 1;
+    }
+    {
+        Role spatial[] = {kX, kY, kZ};
+        size_t k = 0;
+        for (size_t a = first; a < size_t(dim) && k < 3; ++a) roles[a] = spatial[k++];
+        if (dim == 4 && first == 0) {
+            std::string kd = Lower(kinds[3]);
+            roles[3] = (kd.empty() || kd == "time" || kd == "domain" || kd == "space") ? kT : kC;
+        }
+    }
+    glm::ivec3 size(1);
+    int channels = 1, frames = 1;
+    SampleStrides strides{0, 0, 0, 0, 0};
+    uint64_t stride = 1;
+    std::vector<size_t> spatialAxes;
+    for (size_t a = 0; a < size_t(dim); ++a) {
+        int n = int(sizes[a]);
+        switch (roles[a]) {
+            case kX:
+                size.x = n, strides.x = stride, spatialAxes.push_back(a);
+                break;
+            case kY:
+                size.y = n, strides.y = stride, spatialAxes.push_back(a);
+                break;
+            case kZ:
+                size.z = n, strides.z = stride, spatialAxes.push_back(a);
+                break;
+            case kC:
+                channels = n, strides.c = stride;
+                break;
+            case kT:
+                frames = n, strides.t = stride;
+                break;
+            case kNone:
+                break;
+        }
+        stride *= uint64_t(n);  // cannot overflow: checked below before any use
+    }
+    uint64_t total;
+    std::vector<uint64_t> factors(sizes.begin(), sizes.end());
+    {
+        uint64_t p = 1;
+        bool ok = true;
+        for (uint64_t f : factors) ok = ok && CheckedBytes({p, f}, &p);
+        ok = ok && CheckedBytes({p, SampleBytes(type)}, &total);
+        if (!ok) throw FileError(path, "dimensions overflow");
+    }
+
+    // Step 3: spacing and units, for the spatial axes in x, y, z order.
+    Dataset dataset;
+    DatasetInfo &info = dataset.info;
+    info.path = path;
+    info.format = "nrrd";
+    std::vector<std::string> spacingWords = Words(field("spacings"));
+    std::vector<std::string> spaceUnits = ParseQuoted(field("space units"));
+    std::vector<std::string> axisUnits = ParseQuoted(field("units"));
+    bool anySpacing = false;
+    std::string unitSeen;
+    for (size_t k = 0; k < spatialAxes.size(); ++k) {
+        size_t a = spatialAxes[k];
+        double s = 0.0;
+        std::string unit;
+        if (!directions.empty() && !directions[a].empty()) {
+            for (double c : directions[a]) s += c * c;
+            s = std::sqrt(s);
+            if (!spaceUnits.empty()) unit = spaceUnits[std::min(k, spaceUnits.size() - 1)];
+        } else if (a < spacingWords.size()) {
+            if (!ParseDouble(spacingWords[a], &s)) s = 0.0;
+            if (a < axisUnits.size()) unit = axisUnits[a];
+        }
+        if (!(std::isfinite(s) && s > 0.0)) continue;
+        double scale = 1.0;
+        if (!unit.empty() && !ToMicrons(unit, &scale)) {
+            scale = 1.0;  // unknown unit: keep the numbers and say which unit they are in
+            unitSeen = unit;
+        }
+        info.spacing[int(k)] = s * scale;
+        anySpacing = true;
+    }
+    info.spacingFromFile = anySpacing;
+    if (!unitSeen.empty()) info.unit = unitSeen;
+
+    // Step 4: where the data are and how they are encoded.
+    std::string encoding = Lower(require("encoding"));
+    if (encoding == "gz") encoding = "gzip";
+    if (encoding == "bz2") encoding = "bzip2";
+    if (encoding == "txt" || encoding == "text") encoding = "ascii";
+    if (encoding != "raw" && encoding != "gzip" && encoding != "bzip2" && encoding != "ascii")
+        throw FileError(path, "encoding \"" + encoding + "\" not supported");
+    bool bigEndian = Lower(field("endian")) == "big";
+    int64_t lineSkip = 0, byteSkip = 0;
+    if (!field("line skip").empty() && (!ParseInt64(field("line skip"), &lineSkip) || lineSkip < 0))
+        throw FileError(path, "bad \"line skip\" \"" + field("line skip") + "\"");
+    if (!field("byte skip").empty() &&
+        (!ParseInt64(field("byte skip"), &byteSkip) || byteSkip < -1))
+        throw FileError(path, "bad \"byte skip\" \"" + field("byte skip") + "\"");
+    if (byteSkip == -1 && encoding != "raw")
+        throw FileError(path, "\"byte skip: -1\" is only allowed with raw encoding");
+
+    std::vector<std::string> dataFiles;
+    bool attached = field("data file").empty();
+    if (attached) {
+        if (h.endOfFile) throw FileError(path, "no data after the header (and no \"data file\")");
+    } else {
+        std::vector<std::string> w = Words(field("data file"));
+        if (w[0] == "LIST")
+            dataFiles = h.dataFiles;
+        else if (w.size() >= 4 && w[0].find('%') != std::string::npos)
+            dataFiles = ExpandPattern(path, w);
+        else
+            dataFiles.push_back(field("data file"));
+        if (dataFiles.empty()) throw FileError(path, "\"data file: LIST\" names no files");
+        for (std::string &f : dataFiles)
+            if (f.empty() || f[0] != '/') f = DirName(path) + f;
+    }
+    size_t fileCount = attached ? 1 : dataFiles.size();
+    if (total % fileCount != 0)
+        throw FileError(path, std::to_string(fileCount) + " data files cannot split " +
+                                  std::to_string(total) + " bytes evenly");
+    const uint64_t perFile = total / fileCount;
+
+    // Step 5: map each data file and find its payload, checked against what it holds.
+    std::vector<std::unique_ptr<MappedFile>> maps;
+    std::vector<ByteView> payloads;
+    for (size_t i = 0; i < fileCount; ++i) {
+        std::string name = attached ? path : dataFiles[i];
+        ByteView whole = bytes.Sub(h.headerBytes, bytes.Size() - h.headerBytes, "data");
+        if (!attached) {
+            if (!FileExists(name)) throw FileError(path, "data file missing: " + name);
+            maps.push_back(std::make_unique<MappedFile>(name));
+            whole = ByteView(name, maps.back()->Data(), maps.back()->Size());
+        }
+        size_t start = SkipLines(name, whole, lineSkip);
+        ByteView rest = whole.Sub(start, whole.Size() - start, "data after line skip");
+        if (encoding == "raw") {
+            uint64_t skip = byteSkip == -1 ? (rest.Size() >= perFile ? rest.Size() - perFile : 0)
+                                           : uint64_t(byteSkip);
+            if (skip > rest.Size() || rest.Size() - skip < perFile)
+                throw FileError(name,
+                                "truncated: raw data need " + std::to_string(perFile) +
+                                    " bytes after a skip of " + std::to_string(skip) +
+                                    ", the file holds " +
+                                    std::to_string(rest.Size() > skip ? rest.Size() - skip : 0));
+            payloads.push_back(rest.Sub(skip, perFile, "raw data"));
+        } else {
+            payloads.push_back(rest);
+            if (encoding == "gzip" && perFile + uint64_t(byteSkip) > MaxInflatedBytes(rest.Size()))
+                throw FileError(name, "header declares " + std::to_string(perFile) +
+                                          " bytes, more than " + std::to_string(rest.Size()) +
+                                          " gzip bytes can hold");
+        }
+    }
+
+    // Step 6: decode (copy-free for one raw file) and scatter into the volumes.
+    std::vector<uint8_t> buffer;
+    const uint8_t *src = nullptr;
+    if (encoding == "raw" && fileCount == 1) {
+        src = payloads[0].Data();
+    } else {
+        std::vector<uint8_t> part;
+        for (size_t i = 0; i < fileCount; ++i) {
+            const ByteView &p = payloads[i];
+            if (encoding == "raw") {
+                if (buffer.empty()) buffer.reserve(size_t(total));
+                buffer.insert(buffer.end(), p.Data(), p.Data() + p.Size());
+                continue;
+            }
+            uint64_t want = perFile + uint64_t(std::max<int64_t>(byteSkip, 0));
+            if (encoding == "gzip") {
+                part.assign(size_t(want), 0);
+                InflateExact(p.Name(), p.Data(), p.Size(), part.data(), part.size());
+            } else if (encoding == "bzip2") {
+                Bunzip2(p.Name(), p.Data(), p.Size(), size_t(want), &part);
+            } else {  // ascii: byte skip counts characters before the numbers
+                if (uint64_t(byteSkip) > p.Size())
+                    throw FileError(p.Name(), "truncated: byte skip past the end");
+                ParseAscii(p.Name(),
+                           p.Sub(uint64_t(byteSkip), p.Size() - uint64_t(byteSkip), "ascii"), type,
+                           size_t(perFile / SampleBytes(type)), &part);
+                bigEndian = false;  // parsed into native order
+                want = perFile;
+                byteSkip = 0;
+            }
+            if (fileCount == 1 && byteSkip <= 0) {
+                buffer.swap(part);
+            } else {
+                if (buffer.empty()) buffer.reserve(size_t(total));
+                buffer.insert(buffer.end(), part.begin() + std::max<int64_t>(byteSkip, 0),
+                              part.end());
+            }
+        }
+        src = buffer.data();
+    }
+    AllocateDataset(path, size, channels, frames, type, total, &dataset);
+    info.bitsUsed = 0;
+    ScatterSamples(src, size_t(total), type, bigEndian, strides, &dataset);
+
+    // Step 7: what `info` shows.
+    info.extra.emplace_back("nrrd type", SampleTypeName(type));
+    info.extra.emplace_back("encoding", encoding);
+    if (SampleBytes(type) > 1) info.extra.emplace_back("endian", bigEndian ? "big" : "little");
+    if (!attached) info.extra.emplace_back("data files", std::to_string(fileCount));
+    if (!field("content").empty()) info.extra.emplace_back("content", field("content"));
+    if (!field("kinds").empty()) info.extra.emplace_back("kinds", field("kinds"));
+    for (size_t i = 0; i < h.keyValues.size() && i < 32; ++i) info.extra.push_back(h.keyValues[i]);
+    FinishDataset(&dataset, options);
+    return dataset;
+}
+
+}  // namespace fluoray
