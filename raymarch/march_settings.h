@@ -3,17 +3,11 @@
 #pragma once
 
 #include "core/box.h"
+#include "core/render_mode.h"
 #include "raymarch/sampler.h"
 
 namespace fluoray {
 
-enum class RenderMode { Dvr, Mip, Cmip };
-// The projected attribute u of colour-mapped MIP (spec section 3).
-enum class ColormapSource { Intensity, X, Y, Z, Gradient };
-
-const char *RenderModeName(RenderMode mode);
-bool ParseRenderMode(const char *name, RenderMode *mode);
-bool ParseColormapSource(const char *name, ColormapSource *source);
 
 struct MarchSettings {
     RenderMode mode = RenderMode::Dvr;

@@ -10,11 +10,11 @@
 #include <glm/glm.hpp>
 
 #include "core/math.h"
+#include "core/render_mode.h"
 #include "core/volume.h"
 
 namespace fluoray {
 
-enum class Interpolation { Linear, Nearest };
 
 // A typed, read-only view of a volume's voxels for the hot loop.
 template <typename T>

@@ -1,4 +1,4 @@
-#include "raymarch/march_settings.h"
+#include "core/render_mode.h"
 
 #include <cstring>
 
@@ -35,6 +35,27 @@ bool ParseColormapSource(const char *name, ColormapSource *source) {
                                     {"gradient", ColormapSource::Gradient}};
     for (const Entry &e : entries)
         if (!std::strcmp(name, e.name)) return *source = e.source, true;
+    return false;
+}
+
+const char *ColormapSourceName(ColormapSource source) {
+    switch (source) {
+    case ColormapSource::Intensity: return "intensity";
+    case ColormapSource::X: return "x";
+    case ColormapSource::Y: return "y";
+    case ColormapSource::Z: return "z";
+    case ColormapSource::Gradient: return "gradient";
+    }
+    return "?";
+}
+
+const char *InterpolationName(Interpolation interpolation) {
+    return interpolation == Interpolation::Nearest ? "nearest" : "linear";
+}
+
+bool ParseInterpolation(const char *name, Interpolation *interpolation) {
+    if (!std::strcmp(name, "linear")) return *interpolation = Interpolation::Linear, true;
+    if (!std::strcmp(name, "nearest")) return *interpolation = Interpolation::Nearest, true;
     return false;
 }
 

@@ -1,0 +1,34 @@
+// Tone-mapping parameters of a group or of the view (spec section 4). Applied by
+// imagespace/tone_map.h; held here because scenes (core/) carry them.
+#pragma once
+
+#include <glm/glm.hpp>
+
+namespace fluoray {
+
+// Per-RGB-component parameters in spec units: Γ is the exponent, B the brightness before
+// the remap f(B) of step 2, H the equalization blend. Defaults leave the image unchanged.
+struct ToneParams {
+    ToneParams() = default;
+    // The synced form: the same value for R, G and B.
+    ToneParams(float gamma_, float brightness_, float equalize_)
+        : gamma(gamma_), brightness(brightness_), equalize(equalize_) {}
+    ToneParams(glm::vec3 gamma_, glm::vec3 brightness_, glm::vec3 equalize_)
+        : gamma(gamma_), brightness(brightness_), equalize(equalize_) {}
+
+    // From the values FluoRender's UI shows: gamma_UI in 0.1–4 gives Γ = 1/gamma_UI;
+    // brightness_UI in −256…256 gives B = 1 + brightness_UI/256; H is shown as is.
+    static float GammaFromUi(float gammaUi) { return 1.0f / gammaUi; }
+    static float BrightnessFromUi(float brightnessUi) { return 1.0f + brightnessUi / 256.0f; }
+    static ToneParams FromUi(glm::vec3 gammaUi, glm::vec3 brightnessUi, glm::vec3 equalize) {
+        return ToneParams(1.0f / gammaUi, 1.0f + brightnessUi / 256.0f, equalize);
+    }
+
+    glm::vec3 gamma{1.0f};       // Γ, exponent per RGB component
+    glm::vec3 brightness{1.0f};  // B, per RGB component, before f(B)
+    glm::vec3 equalize{0.0f};    // H in [0, 1], per RGB component
+
+    bool operator==(const ToneParams &) const = default;
+};
+
+}  // namespace fluoray
