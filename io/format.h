@@ -13,6 +13,7 @@ struct ReadOptions {
     bool series = true;  // treat a file of a time series (name_T001...) as the whole series
     // f32 data: map [rangeMin, rangeMax] to x in [0, 1]; when equal, the data's range.
     float rangeMin = 0.0f, rangeMax = 0.0f;
+    int scene = 0;  // multi-scene files (CZI): which scene to read
 };
 
 // The format name used by ReadDataset for this file ("tiff", "nrrd", "czi", ...), decided
