@@ -98,6 +98,9 @@ class TiffFile {
 // Reads a TIFF stack: plain multipage (each page a z slice), ImageJ hyperstacks
 // (channels=, slices=, frames=, spacing=, unit=, min=, max= in the description),
 // x/y resolution tags; palette pages are read as raw indices.
+// Calibration rules, sample-type mapping and the size limits are stated in tiff_stack.cpp.
 Dataset ReadTiffStack(const std::string &path, const ReadOptions &options = {});
+// The same for an open file (e.g. a TIFF held in memory).
+Dataset ReadTiffStack(const TiffFile &file, const ReadOptions &options = {});
 
 }  // namespace fluoray

@@ -1,0 +1,102 @@
+// Format detection and the reader table. To add a format: write its reader
+// (Dataset ReadX(const std::string &path, const ReadOptions &)), add a line to kReaders,
+// and, if its files have a magic number, a line to kMagics (else an extension line).
+#include "io/format.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cstring>
+#include <fstream>
+
+#include "core/error.h"
+#include "io/tiff.h"
+
+namespace fluoray {
+
+namespace {
+
+// TIFF-based files: plain and ImageJ stacks today.
+Dataset ReadTiffDataset(const std::string &path, const ReadOptions &options) {
+    // HOOK (OME-TIFF / LSM): open a TiffFile here and route by page 0 before the stack
+    // reader: an ImageDescription holding OME-XML ("<?xml" ... "<OME") → the OME-TIFF
+    // reader, a CZ_LSMINFO tag (34412) → the LSM reader. Until then every TIFF is a stack.
+    return ReadTiffStack(path, options);
+}
+
+struct FormatReader {
+    const char *format;
+    Dataset (*read)(const std::string &path, const ReadOptions &options);
+};
+
+// One line per format ReadDataset can read.
+const FormatReader kReaders[] = {
+    {"tiff", ReadTiffDataset},
+};
+
+struct Magic {
+    const char *format;
+    size_t offset;
+    const char *bytes;
+    size_t size;
+};
+
+const Magic kMagics[] = {
+    {"tiff", 0, "II*\0", 4},
+    {"tiff", 0, "MM\0*", 4},  // classic TIFF
+    {"tiff", 0, "II+\0", 4},
+    {"tiff", 0, "MM\0+", 4},  // BigTIFF
+    {"nrrd", 0, "NRRD", 4},
+    {"czi", 0, "ZISRAWFILE", 10},
+    {"oib", 0, "\xD0\xCF\x11\xE0\xA1\xB1\x1A\xE1", 8},  // OLE2 compound file
+    {"nd2", 0, "\xDA\xCE\xBE\x0A", 4},
+};
+
+// Lower-case extensions (longest first where one ends another).
+const std::pair<const char *, const char *> kExtensions[] = {
+    {".ome.tiff", "tiff"}, {".ome.tif", "tiff"}, {".tiff", "tiff"}, {".tif", "tiff"},
+    {".btf", "tiff"},      {".lsm", "tiff"},     {".nrrd", "nrrd"}, {".nhdr", "nrrd"},
+    {".czi", "czi"},       {".oib", "oib"},      {".oif", "oif"},   {".nd2", "nd2"},
+};
+
+std::string Lower(std::string s) {
+    std::transform(s.begin(), s.end(), s.begin(),
+                   [](unsigned char c) { return char(std::tolower(c)); });
+    return s;
+}
+
+}  // namespace
+
+std::string DetectFormat(const std::string &path) {
+    char head[16] = {};
+    size_t got = 0;
+    {
+        std::ifstream in(path, std::ios::binary);
+        if (in) {
+            in.read(head, sizeof head);
+            got = size_t(in.gcount());
+        }
+    }
+    for (const Magic &m : kMagics)
+        if (got >= m.offset + m.size && std::memcmp(head + m.offset, m.bytes, m.size) == 0)
+            return m.format;
+    std::string lower = Lower(path);
+    for (const auto &[ext, format] : kExtensions) {
+        size_t n = std::strlen(ext);
+        if (lower.size() >= n && lower.compare(lower.size() - n, n, ext) == 0) return format;
+    }
+    return "";
+}
+
+Dataset ReadDataset(const std::string &path, const ReadOptions &options) {
+    {
+        std::ifstream in(path, std::ios::binary);
+        if (!in) throw FileError(path, "cannot open: " + std::string(std::strerror(errno)));
+    }
+    std::string format = DetectFormat(path);
+    if (format.empty()) throw FileError(path, "unknown file format");
+    for (const FormatReader &r : kReaders)
+        if (format == r.format) return r.read(path, options);
+    throw FileError(path, "unsupported format \"" + format + "\" (no reader for it yet)");
+}
+
+}  // namespace fluoray
