@@ -1,0 +1,94 @@
+#include "imagespace/pyramid.h"
+
+#include <cmath>
+
+#include "core/parallel.h"
+
+namespace fluoray {
+
+namespace {
+
+// The source indices of output index o on an axis shrinking from n to m = Half(n): two,
+// or three for the last output of an odd axis, or one for an axis of size 1.
+struct Block {
+    int first = 0, count = 1;
+};
+int Half(int n) {
+    return n > 1 ? n / 2 : 1;
+}
+Block AxisBlock(int o, int n, int m) {
+    if (n == 1) return {0, 1};
+    Block b{2 * o, 2};
+    if (o == m - 1 && (n & 1)) b.count = 3;
+    return b;
+}
+
+PyramidLevel Downsample(const PyramidLevel &src) {
+    PyramidLevel dst;
+    dst.width = Half(src.width);
+    dst.height = Half(src.height);
+    dst.rgb.assign(size_t(dst.width) * dst.height * 3, 0.0f);
+    ParallelFor(dst.height, [&](int64_t yo) {
+        // Step 1: average the block's rows into one row of src.width pixels.
+        Block by = AxisBlock(int(yo), src.height, dst.height);
+        std::vector<float> row(size_t(src.width) * 3, 0.0f);
+        for (int r = 0; r < by.count; ++r) {
+            const float *s = src.Row(by.first + r);
+            for (size_t k = 0; k < row.size(); ++k) row[k] += s[k];
+        }
+        const float invRows = 1.0f / float(by.count);
+        // Step 2: average the block's columns of that row.
+        float *d = &dst.rgb[size_t(yo) * dst.width * 3];
+        for (int xo = 0; xo < dst.width; ++xo) {
+            Block bx = AxisBlock(xo, src.width, dst.width);
+            const float invCols = 1.0f / float(bx.count);
+            for (int ch = 0; ch < 3; ++ch) {
+                float sum = 0.0f;
+                for (int c = 0; c < bx.count; ++c) sum += row[size_t(bx.first + c) * 3 + ch];
+                d[xo * 3 + ch] = (sum * invCols) * invRows;
+            }
+        }
+    });
+    return dst;
+}
+
+}  // namespace
+
+std::vector<PyramidLevel> BuildPyramid(const Image &src, int levels) {
+    std::vector<PyramidLevel> pyramid;
+    PyramidLevel base;
+    base.width = src.width;
+    base.height = src.height;
+    base.rgb.resize(src.PixelCount() * 3);
+    for (size_t p = 0; p < src.PixelCount(); ++p)
+        for (int ch = 0; ch < 3; ++ch) base.rgb[p * 3 + ch] = src.rgba[p * 4 + ch];
+    pyramid.push_back(std::move(base));
+    if (src.width <= 0 || src.height <= 0) return pyramid;
+    for (int k = 1; k <= levels; ++k) pyramid.push_back(Downsample(pyramid.back()));
+    return pyramid;
+}
+
+LinearTap LevelTap(int i, int fullSize, int levelSize) {
+    float u = (float(i) + 0.5f) / float(fullSize);
+    float p = u * float(levelSize) - 0.5f;
+    float p0 = std::floor(p);
+    LinearTap t;
+    t.f = p - p0;
+    t.i0 = Clamp(int(p0), 0, levelSize - 1);
+    t.i1 = Clamp(int(p0) + 1, 0, levelSize - 1);
+    return t;
+}
+
+glm::vec3 SampleLevel(const PyramidLevel &level, int x, int y, int fullW, int fullH) {
+    LinearTap tx = LevelTap(x, fullW, level.width), ty = LevelTap(y, fullH, level.height);
+    const float *r0 = level.Row(ty.i0), *r1 = level.Row(ty.i1);
+    glm::vec3 c;
+    for (int ch = 0; ch < 3; ++ch) {
+        float left = Mix(r0[tx.i0 * 3 + ch], r1[tx.i0 * 3 + ch], ty.f);
+        float right = Mix(r0[tx.i1 * 3 + ch], r1[tx.i1 * 3 + ch], ty.f);
+        c[ch] = Mix(left, right, tx.f);
+    }
+    return c;
+}
+
+}  // namespace fluoray

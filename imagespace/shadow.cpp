@@ -1,0 +1,261 @@
+#include "imagespace/shadow.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include "core/error.h"
+#include "imagespace/image_op.h"
+
+namespace fluoray {
+
+namespace {
+
+// The window: i, j ∈ [−kRadius, kRadius − 1] (50 × 50, as the spec's [−25, 24]).
+constexpr int kRadius = 25;
+constexpr int kSide = 2 * kRadius;
+
+// One tap (i, j) of the window, with what does not depend on the pixel.
+struct Tap {
+    int i = 0, j = 0;
+    float dirX = 0.0f, dirY = 0.0f;  // δ̂, δ = (i/W, j/H)
+    float wDist = 0.0f;              // (i² + j²)^−0.54 · clamp(zoom, 0.4, 3)
+    int64_t offset = 0;              // i + j·paddedWidth (fast filter only)
+};
+
+// What the filter reads at a neighbour: its strength q and unit depth gradient.
+struct Source {
+    float q = 0.0f, nx = 0.0f, ny = 0.0f;
+};
+
+// Everything both filters share: the per-pixel sources, the taps in the literal order
+// (i outer, j inner, centre left out) and the density.
+struct ShadowField {
+    int width = 0, height = 0;
+    std::vector<Source> sources;  // W·H
+    std::vector<Tap> taps;        // 2,499, literal order
+    float density = 0.0f;
+};
+
+// The term density·w_a·q_nb·w_dist of one tap, in float, in this order of products.
+inline float Term(float density, const Tap &t, const Source &s) {
+    const float a = t.dirX * s.nx + t.dirY * s.ny;
+    const float wa = a < -0.3f ? 1.0f : std::max(0.7f - a, 0.0f);
+    return ((density * wa) * s.q) * t.wDist;
+}
+
+inline float Shade(double sum, float darkness) {
+    const float s = float(std::min(std::max(sum, 0.0), 1.0));
+    return Clamp(1.0f - s * darkness, 0.01f, 1.0f);
+}
+
+const std::vector<float> &DepthOf(const ChannelImage &src) {
+    return src.surfaceDepth.empty() ? src.image.depth : src.surfaceDepth;
+}
+
+bool Valid(const ChannelImage &src) {
+    const Image &img = src.image;
+    return imagespace::WellFormed(img) && DepthOf(src).size() == img.PixelCount();
+}
+
+ShadowField MakeField(const ChannelImage &src, const ShadowParams &params) {
+    ShadowField f;
+    const int w = src.image.width, h = src.image.height;
+    f.width = w;
+    f.height = h;
+
+    // Step 2: window depth, its central-difference gradient, strength and direction.
+    const std::vector<float> &z = DepthOf(src);
+    std::vector<float> d(src.image.PixelCount());
+    for (size_t p = 0; p < d.size(); ++p)
+        d[p] = WindowDepth(z[p], src.depthNear, src.depthFar, src.orthographic);
+    const float k = src.orthographic ? 1e6f : 2e10f;
+    f.sources.resize(d.size());
+    imagespace::ParallelRows(ROI{0, w, 0, h}, [&](int y) {
+        const int ym = std::max(y - 1, 0), yp = std::min(y + 1, h - 1);
+        for (int x = 0; x < w; ++x) {
+            const int xm = std::max(x - 1, 0), xp = std::min(x + 1, w - 1);
+            const float gx = d[size_t(xp) + size_t(w) * y] - d[size_t(xm) + size_t(w) * y];
+            const float gy = d[size_t(x) + size_t(w) * yp] - d[size_t(x) + size_t(w) * ym];
+            const float g2 = gx * gx + gy * gy;
+            Source s;
+            s.q = Saturate(g2 * k);
+            if (s.q > 0.0f) {
+                const float len = std::sqrt(g2);
+                s.nx = gx / len;
+                s.ny = gy / len;
+            }
+            f.sources[size_t(x) + size_t(w) * y] = s;
+        }
+    });
+
+    // Step 3's pixel-independent factors.
+    const float zoomW = Clamp(params.zoom, 0.4f, 3.0f);
+    f.density = Clamp(0.02f + 0.015f * (3.0f - params.zoom), 0.02f, 0.05f);
+    f.taps.reserve(kSide * kSide - 1);
+    for (int i = -kRadius; i < kRadius; ++i)
+        for (int j = -kRadius; j < kRadius; ++j) {
+            if (i == 0 && j == 0) continue;  // infinite distance weight: excluded
+            Tap t;
+            t.i = i;
+            t.j = j;
+            const float dx = float(i) / float(w), dy = float(j) / float(h);
+            const float len = std::sqrt(dx * dx + dy * dy);
+            t.dirX = dx / len;
+            t.dirY = dy / len;
+            t.wDist = std::pow(float(i * i + j * j), -0.54f) * zoomW;
+            f.taps.push_back(t);
+        }
+    return f;
+}
+
+}  // namespace
+
+float WindowDepth(float z, float depthNear, float depthFar, bool orthographic) {
+    if (!(z < kInfinity) || !(depthFar > depthNear)) return 1.0f;  // no sample, or no range
+    float d;
+    if (orthographic) {
+        d = (z - depthNear) / (depthFar - depthNear);
+    } else {
+        if (!(z > 0.0f)) return 0.0f;  // at or behind the eye: the near end of the buffer
+        d = (depthFar * (z - depthNear)) / (z * (depthFar - depthNear));
+    }
+    return d == d ? Saturate(d) : 1.0f;
+}
+
+bool ShadowLiteral(std::vector<float> &shade, const ChannelImage &src, const ShadowParams &params) {
+    if (!Valid(src)) return false;
+    const ShadowField f = MakeField(src, params);
+    const int w = f.width, h = f.height;
+    shade.assign(src.image.PixelCount(), 1.0f);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const size_t p = src.image.Index(x, y);
+            if (!(src.image.rgba[p * 4 + 3] > 0.0f)) continue;  // shade 1 where alpha = 0
+            double sum = 0.0;
+            for (const Tap &t : f.taps) {
+                const int sx = x + t.i, sy = y + t.j;
+                if (sx < 0 || sx >= w || sy < 0 || sy >= h) continue;  // outside: nothing
+                const Source &s = f.sources[size_t(sx) + size_t(w) * sy];
+                if (s.q == 0.0f) continue;  // term 0
+                sum += double(Term(f.density, t, s));
+            }
+            shade[p] = Shade(sum, params.darkness);
+        }
+    return true;
+}
+
+bool Shadow(std::vector<float> &shade, const ChannelImage &src, const ShadowParams &params) {
+    if (!Valid(src)) return false;
+    ShadowField f = MakeField(src, params);
+    const int w = f.width, h = f.height;
+    shade.assign(src.image.PixelCount(), 1.0f);
+    if (w == 0 || h == 0) return true;
+
+    // THE DATA: the sources in a zero-padded copy (so taps need no bounds checks), and per
+    // column the rows holding a source (q > 0), with prefix counts: count[y·W + x] is the
+    // number of sources in column x above row y.
+    const int pw = w + kSide, ph = h + kSide;
+    std::vector<Source> padded(size_t(pw) * ph);
+    std::vector<uint32_t> count(size_t(h + 1) * w, 0);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const Source &s = f.sources[size_t(x) + size_t(w) * y];
+            padded[size_t(x + kRadius) + size_t(pw) * (y + kRadius)] = s;
+            count[size_t(y + 1) * w + x] = count[size_t(y) * w + x] + (s.q > 0.0f ? 1u : 0u);
+        }
+    std::vector<uint32_t> colStart(size_t(w) + 1, 0), fill(size_t(w), 0);
+    for (int x = 0; x < w; ++x) colStart[x + 1] = colStart[x] + count[size_t(h) * w + x];
+    std::vector<int> rows(colStart[w]);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            if (f.sources[size_t(x) + size_t(w) * y].q > 0.0f) rows[colStart[x] + fill[x]++] = y;
+
+    // The taps indexed by (i, j) for the sparse walk, and sorted nearest first (ties in
+    // the literal order) for the dense walk.
+    std::vector<Tap> byIndex(size_t(kSide) * kSide);
+    for (Tap &t : f.taps) {
+        t.offset = int64_t(t.i) + int64_t(t.j) * pw;
+        byIndex[size_t(t.i + kRadius) * kSide + size_t(t.j + kRadius)] = t;
+    }
+    std::vector<Tap> nearest = f.taps;
+    std::stable_sort(nearest.begin(), nearest.end(), [](const Tap &a, const Tap &b) {
+        return a.i * a.i + a.j * a.j < b.i * b.i + b.j * b.j;
+    });
+
+    // THE SCHEDULE: rows in parallel; along a row the window's source count N slides by
+    // one column per pixel. Few sources: visit just them (cost ~50 + N). Many: visit taps
+    // nearest first until Σ ≥ 1, which in a dense edge region comes after a few rings.
+    constexpr int kSparseLimit = 400;
+    const float density = f.density, darkness = params.darkness;
+    imagespace::ParallelRows(ROI{0, w, 0, h}, [&](int y) {
+        const int y0 = std::max(y - kRadius, 0), y1 = std::min(y + kRadius, h);
+        const uint32_t *c0 = &count[size_t(y0) * w], *c1 = &count[size_t(y1) * w];
+        auto columnCount = [&](int sx) -> int {
+            return (sx < 0 || sx >= w) ? 0 : int(c1[sx] - c0[sx]);
+        };
+        int n = 0;  // sources in columns [x − 25, x + 25) and rows [y0, y1)
+        for (int sx = -kRadius; sx < kRadius; ++sx) n += columnCount(sx);
+        for (int x = 0; x < w; ++x) {
+            if (x > 0) n += columnCount(x + kRadius - 1) - columnCount(x - kRadius - 1);
+            const size_t p = size_t(x) + size_t(w) * y;
+            if (n == 0 || !(src.image.rgba[p * 4 + 3] > 0.0f)) continue;  // shade stays 1
+            double sum = 0.0;
+            if (n <= kSparseLimit) {
+                // Columns ascending, rows ascending: the literal's (i, j) order exactly.
+                const int xa = std::max(x - kRadius, 0), xb = std::min(x + kRadius, w);
+                for (int sx = xa; sx < xb && sum < 1.0; ++sx) {
+                    const uint32_t k0 = colStart[sx] + c0[sx], k1 = colStart[sx] + c1[sx];
+                    const int i = sx - x;
+                    for (uint32_t k = k0; k < k1; ++k) {
+                        const int j = rows[k] - y;
+                        if (i == 0 && j == 0) continue;
+                        const Tap &t = byIndex[size_t(i + kRadius) * kSide + size_t(j + kRadius)];
+                        sum +=
+                            double(Term(density, t, f.sources[size_t(sx) + size_t(w) * rows[k]]));
+                    }
+                }
+            } else {
+                const Source *centre = &padded[size_t(x + kRadius) + size_t(pw) * (y + kRadius)];
+                for (const Tap &t : nearest) {
+                    const Source &s = centre[t.offset];
+                    if (s.q == 0.0f) continue;
+                    sum += double(Term(density, t, s));
+                    if (sum >= 1.0) break;  // the rest are ≥ 0: clamp(Σ, 0, 1) = 1 already
+                }
+            }
+            shade[p] = Shade(sum, darkness);
+        }
+    });
+    return true;
+}
+
+bool ApplyShade(Image &dst, const Image &src, const std::vector<float> &shade, ROI roi) {
+    if (!imagespace::WellFormed(src) || shade.size() != src.PixelCount()) return false;
+    imagespace::PrepareDst(dst, src);
+    const ROI r = imagespace::ClipRoi(roi, src.width, src.height);
+    imagespace::ParallelRows(r, [&](int y) {
+        for (int x = r.x0; x < r.x1; ++x) {
+            const size_t i = src.Index(x, y);
+            const float s = shade[i];
+            glm::vec4 c = src.Pixel(x, y);
+            dst.SetPixel(x, y, glm::vec4(c.r * s, c.g * s, c.b * s, c.a));
+            dst.depth[i] = src.depth[i];
+        }
+    });
+    return true;
+}
+
+bool ShadowOverlay(Image &dst, const ChannelImage &src, const ShadowParams &params, ROI roi) {
+    std::vector<float> shade;
+    if (!Shadow(shade, src, params)) return false;
+    return ApplyShade(dst, src.image, shade, roi);
+}
+
+Image ShadowOverlay(const ChannelImage &src, const ShadowParams &params) {
+    Image dst;
+    if (!ShadowOverlay(dst, src, params)) throw Error("ShadowOverlay: depth buffer size differs");
+    return dst;
+}
+
+}  // namespace fluoray

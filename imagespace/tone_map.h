@@ -1,0 +1,60 @@
+// 2D tone mapping (spec section 4): gamma, brightness ("luminance") and scale-space
+// equalization of one channel's (or group's) image, and the view-level pass that puts the
+// composited picture over the background.
+//
+// Conventions of the imagespace/ operations, stated once (OpenImageIO ImageBufAlgo style):
+// - `bool Op(Image &dst, const Image &src, ..., ROI roi = {})` does one operation. It
+//   returns false, leaving dst untouched, when the inputs do not fit together (sizes
+//   differ); it never throws. If dst does not have src's size it is first made a copy of
+//   src; then only the pixels inside roi (default: all, clipped to the image) are written.
+//   dst may be src (in place).
+// - `Image Op(const Image &src, ...)` is the value form; it throws fluoray::Error naming the
+//   operation where the bool form would return false.
+// - Work is split into rows (or fixed tiles) run with core/parallel.h; each pixel's result
+//   is computed on its own, in a fixed order, so output is bit-identical for any thread
+//   count. The thread count is the process-wide one (SetThreadCount).
+// - Colour is premultiplied RGBA, as the ray marcher writes it (and as FluoRender's
+//   framebuffer holds it): the tone map operates on the stored premultiplied colour.
+//   Depth is carried through unchanged.
+#pragma once
+
+#include <glm/glm.hpp>
+
+#include "core/image.h"
+#include "core/tone_params.h"
+
+namespace fluoray {
+
+// ToneParams lives in core/tone_params.h: scenes (core/) hold it too.
+
+// Step 2, the paper's f(L): B if B ≤ 1; 1/(2 − B) if 1 < B < 2; 256 if B ≥ 2.
+// Continuous with a continuous derivative at B = 1 (both sides have slope 1).
+inline float BrightnessRemap(float b) {
+    if (b <= 1.0f) return b;
+    if (b < 2.0f) return 1.0f / (2.0f - b);
+    return 256.0f;
+}
+
+// Steps 2–7 for one pixel: c the stored colour, levels[k − 1] = c_k (already max'ed with
+// 0.001) for k = 1…5.
+glm::vec3 ToneMapPixel(glm::vec3 c, const glm::vec3 levels[5], const ToneParams &params);
+
+// The tone map, fused: pyramid levels are sampled row by row into small buffers and the
+// formula applied in the same pass; no full-resolution intermediate is written. Equal,
+// bit for bit, to ToneMapReference.
+bool ToneMap(Image &dst, const Image &src, const ToneParams &params, ROI roi = {});
+Image ToneMap(const Image &src, const ToneParams &params);
+
+// The readable whole-buffer version: build the pyramid, upsample each level 1…5 to a full
+// resolution buffer, then apply ToneMapPixel. The specification in code for ToneMap.
+bool ToneMapReference(Image &dst, const Image &src, const ToneParams &params, ROI roi = {});
+
+// The view-level pass (spec section 4, last paragraph) on the composited premultiplied
+// picture: c = f(B)·c^Γ, then (1 − H)c + H·c/(c + 1); alpha a' = clamp(2a − a², 0, 1); then
+// over the background: rgb_out = rgb + (1 − a')·background, alpha_out = a' (coverage).
+glm::vec4 ViewPassPixel(glm::vec4 c, const ToneParams &params, glm::vec3 background);
+bool ViewPass(Image &dst, const Image &src, const ToneParams &params, glm::vec3 background,
+              ROI roi = {});
+Image ViewPass(const Image &src, const ToneParams &params, glm::vec3 background);
+
+}  // namespace fluoray
