@@ -12,11 +12,23 @@
 
 namespace fluoray {
 
+// ReadImage refuses larger images (2^28 pixels: 16384 × 16384 — 5 GiB as RGBA + depth),
+// whatever their header claims.
+constexpr size_t kMaxImagePixels = size_t(1) << 28;
+
+// For the image readers: throws unless width × height is positive, at most
+// kMaxImagePixels and justified by the file's size (at most 4000 decoded Image bytes per
+// stored byte, plus 64 MiB: more than any lossless codec reaches on rendered images).
+void CheckImageSize(const std::string &path, int64_t width, int64_t height);
+
 struct WriteOptions {
     int bits = 0;  // 0: the format's default; 8, 16 or 32 where the format allows
 };
 
-// Throws fluoray::Error naming the file on an unknown extension or a write failure.
+// Throws fluoray::Error naming the file on an unknown extension, bits the format does not
+// allow (EXR: 0 or 32; PNG: 0, 8 or 16; TIFF: 0, 8, 16 or 32) or a write failure. The
+// image is written to a temporary file in the same folder and renamed over `path` once
+// complete, so an interrupted write never leaves a partial file under the final name.
 void WriteImage(const std::string &path, const Image &image, const WriteOptions &options = {});
 
 // Reads an image written by WriteImage (EXR, PNG, TIFF); 8/16-bit values are scaled to

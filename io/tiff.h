@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/dataset.h"
+#include "core/image.h"
 #include "io/format.h"
 
 namespace fluoray {
@@ -102,5 +103,13 @@ class TiffFile {
 Dataset ReadTiffStack(const std::string &path, const ReadOptions &options = {});
 // The same for an open file (e.g. a TIFF held in memory).
 Dataset ReadTiffStack(const TiffFile &file, const ReadOptions &options = {});
+
+// Rendered images, for image_io: one RGBA contiguous page, deflate-compressed, bits 8 or
+// 16 (colour and alpha clamped to [0, 1], NaN → 0, stored as round(v·(2^bits − 1))) or 32
+// (float, as is). `name` is the file error messages name.
+void WriteTiffImage(const std::string &path, const std::string &name, const Image &image, int bits);
+// Page 0 of a grey, RGB or RGBA TIFF of 8/16-bit integers (scaled to [0, 1]) or 32-bit
+// floats (as stored); alpha 1 when absent; depth +infinity.
+Image ReadTiffImage(const std::string &path);
 
 }  // namespace fluoray

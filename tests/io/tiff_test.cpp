@@ -93,7 +93,7 @@ TEST(TiffFile, DecodesEveryLayoutAndCodecExactly) {
                             p.rowsPerStrip = 5;
                         pages.push_back(p);
                     }
-                    std::string path = dir.Path("t" + std::to_string(n++) + ".tif");
+                    std::string path = dir.Path(std::to_string(n++) + ".tif");
                     WriteTiff(path, pages);
                     TiffFile file(path);
                     ASSERT_EQ(file.PageCount(), 2) << path;

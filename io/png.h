@@ -1,0 +1,18 @@
+// PNG writing and reading for image_io (this folder's png.cpp is the only libpng user).
+// `path` is the file touched, `name` the one error messages name.
+#pragma once
+
+#include <string>
+
+#include "core/image.h"
+
+namespace fluoray {
+
+// RGB, bits 8 or 16; each colour value is clamped to [0, 1] (NaN → 0) and stored as
+// round(v·255) or round(v·65535). Alpha and depth are not stored.
+void WritePng(const std::string &path, const std::string &name, const Image &image, int bits);
+// Any PNG (grey, palette, RGB, with or without alpha, 1–16 bits) as RGBA in [0, 1]: v/255
+// or v/65535; alpha 1 when absent; depth +infinity.
+Image ReadPng(const std::string &path);
+
+}  // namespace fluoray
