@@ -5,10 +5,15 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cstring>
 #include <fstream>
 
 #include "core/error.h"
+#include "io/czi.h"
+#include "io/nd2.h"
+#include "io/nrrd.h"
+#include "io/series.h"
 #include "io/tiff.h"
 
 namespace fluoray {
@@ -31,6 +36,9 @@ struct FormatReader {
 // One line per format ReadDataset can read.
 const FormatReader kReaders[] = {
     {"tiff", ReadTiffDataset},
+    {"nrrd", ReadNrrd},
+    {"czi", ReadCzi},
+    {"nd2", ReadNd2},
 };
 
 struct Magic {
@@ -91,6 +99,12 @@ Dataset ReadDataset(const std::string &path, const ReadOptions &options) {
     {
         std::ifstream in(path, std::ios::binary);
         if (!in) throw FileError(path, "cannot open: " + std::string(std::strerror(errno)));
+    }
+    // HOOK (series): a file named like a member of a time, channel or plane series
+    // (io/series.h) stands for the whole series unless options.series is off.
+    if (options.series) {
+        std::vector<SeriesMember> members = FindSeries(path);
+        if (!members.empty()) return ReadSeries(path, members, options);
     }
     std::string format = DetectFormat(path);
     if (format.empty()) throw FileError(path, "unknown file format");
