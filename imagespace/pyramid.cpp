@@ -23,7 +23,11 @@ Block AxisBlock(int o, int n, int m) {
     return b;
 }
 
-PyramidLevel Downsample(const PyramidLevel &src) {
+// One halving of a w × h RGB(A) buffer with `stride` floats per pixel (RGB first).
+PyramidLevel Downsample(const float *data, int width, int height, int stride) {
+    struct {
+        int width, height;
+    } src{width, height};
     PyramidLevel dst;
     dst.width = Half(src.width);
     dst.height = Half(src.height);
@@ -33,8 +37,10 @@ PyramidLevel Downsample(const PyramidLevel &src) {
         Block by = AxisBlock(int(yo), src.height, dst.height);
         std::vector<float> row(size_t(src.width) * 3, 0.0f);
         for (int r = 0; r < by.count; ++r) {
-            const float *s = src.Row(by.first + r);
-            for (size_t k = 0; k < row.size(); ++k) row[k] += s[k];
+            const float *s = data + size_t(by.first + r) * size_t(src.width) * size_t(stride);
+            for (int x = 0; x < src.width; ++x)
+                for (int ch = 0; ch < 3; ++ch)
+                    row[size_t(x) * 3 + ch] += s[size_t(x) * stride + ch];
         }
         const float invRows = 1.0f / float(by.count);
         // Step 2: average the block's columns of that row.
@@ -55,16 +61,19 @@ PyramidLevel Downsample(const PyramidLevel &src) {
 }  // namespace
 
 std::vector<PyramidLevel> BuildPyramid(const Image &src, int levels) {
-    std::vector<PyramidLevel> pyramid;
-    PyramidLevel base;
-    base.width = src.width;
-    base.height = src.height;
-    base.rgb.resize(src.PixelCount() * 3);
-    for (size_t p = 0; p < src.PixelCount(); ++p)
-        for (int ch = 0; ch < 3; ++ch) base.rgb[p * 3 + ch] = src.rgba[p * 4 + ch];
-    pyramid.push_back(std::move(base));
-    if (src.width <= 0 || src.height <= 0) return pyramid;
-    for (int k = 1; k <= levels; ++k) pyramid.push_back(Downsample(pyramid.back()));
+    std::vector<PyramidLevel> pyramid(1);
+    pyramid[0].width = src.width;  // level 0 is src itself: not copied
+    pyramid[0].height = src.height;
+    if (src.width <= 0 || src.height <= 0 || src.rgba.size() != src.PixelCount() * 4)
+        return pyramid;
+    for (int k = 1; k <= levels; ++k) {
+        if (k == 1)
+            pyramid.push_back(Downsample(src.rgba.data(), src.width, src.height, 4));
+        else {
+            const PyramidLevel &prev = pyramid.back();
+            pyramid.push_back(Downsample(prev.rgb.data(), prev.width, prev.height, 3));
+        }
+    }
     return pyramid;
 }
 

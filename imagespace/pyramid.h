@@ -30,7 +30,8 @@ struct PyramidLevel {
     const float *Row(int y) const { return &rgb[size_t(y) * size_t(width) * 3]; }
 };
 
-// Levels 0..levels of the RGB of src (level 0 is a copy). Rows are built in parallel;
+// Levels 0..levels of the RGB of src. Level 0 holds only the size (its pixels are src's;
+// copying them would cost a full-resolution buffer). Rows are built in parallel;
 // the result does not depend on the thread count.
 std::vector<PyramidLevel> BuildPyramid(const Image &src, int levels);
 

@@ -23,25 +23,27 @@ struct Tap {
     int64_t offset = 0;              // i + j·paddedWidth (fast filter only)
 };
 
-// What the filter reads at a neighbour: its strength q and unit depth gradient.
-struct Source {
-    float q = 0.0f, nx = 0.0f, ny = 0.0f;
-};
+using Source = ShadowSource;
 
 // Everything both filters share: the per-pixel sources, the taps in the literal order
 // (i outer, j inner, centre left out) and the density.
 struct ShadowField {
     int width = 0, height = 0;
-    std::vector<Source> sources;  // W·H
-    std::vector<Tap> taps;        // 2,499, literal order
+    std::vector<Tap> taps;  // 2,499, literal order
     float density = 0.0f;
 };
 
 // The term density·w_a·q_nb·w_dist of one tap, in float, in this order of products.
+// w_a = (a < −0.3 ? 1 : max(0.7 − a, 0)) is written as clamp(0.7 − a, 0, 1), which is the
+// same float for every a: a < −0.3f gives 0.7f − a ≥ 0.7f + 0.3f = 1 (rounding is monotone),
+// and branch-free code keeps the dense walk free of mispredictions.
+inline float Term(float density, float dirX, float dirY, float wDist, const Source &s) {
+    const float a = dirX * s.nx + dirY * s.ny;
+    const float wa = std::min(std::max(0.7f - a, 0.0f), 1.0f);
+    return ((density * wa) * s.q) * wDist;
+}
 inline float Term(float density, const Tap &t, const Source &s) {
-    const float a = t.dirX * s.nx + t.dirY * s.ny;
-    const float wa = a < -0.3f ? 1.0f : std::max(0.7f - a, 0.0f);
-    return ((density * wa) * s.q) * t.wDist;
+    return Term(density, t.dirX, t.dirY, t.wDist, s);
 }
 
 inline float Shade(double sum, float darkness) {
@@ -58,19 +60,15 @@ bool Valid(const ChannelImage &src) {
     return imagespace::WellFormed(img) && DepthOf(src).size() == img.PixelCount();
 }
 
-ShadowField MakeField(const ChannelImage &src, const ShadowParams &params) {
-    ShadowField f;
+// Step 2: window depth d (into `depth`), its central-difference gradient, strength and
+// direction, written to out[x + pitch·y] (out may point into a zero-padded grid).
+void ComputeSources(const ChannelImage &src, std::vector<float> &d, Source *out, size_t pitch) {
     const int w = src.image.width, h = src.image.height;
-    f.width = w;
-    f.height = h;
-
-    // Step 2: window depth, its central-difference gradient, strength and direction.
     const std::vector<float> &z = DepthOf(src);
-    std::vector<float> d(src.image.PixelCount());
+    d.resize(src.image.PixelCount());
     for (size_t p = 0; p < d.size(); ++p)
         d[p] = WindowDepth(z[p], src.depthNear, src.depthFar, src.orthographic);
     const float k = src.orthographic ? 1e6f : 2e10f;
-    f.sources.resize(d.size());
     imagespace::ParallelRows(ROI{0, w, 0, h}, [&](int y) {
         const int ym = std::max(y - 1, 0), yp = std::min(y + 1, h - 1);
         for (int x = 0; x < w; ++x) {
@@ -85,9 +83,16 @@ ShadowField MakeField(const ChannelImage &src, const ShadowParams &params) {
                 s.nx = gx / len;
                 s.ny = gy / len;
             }
-            f.sources[size_t(x) + size_t(w) * y] = s;
+            out[size_t(x) + pitch * size_t(y)] = s;
         }
     });
+}
+
+ShadowField MakeField(const ChannelImage &src, const ShadowParams &params) {
+    ShadowField f;
+    const int w = src.image.width, h = src.image.height;
+    f.width = w;
+    f.height = h;
 
     // Step 3's pixel-independent factors.
     const float zoomW = Clamp(params.zoom, 0.4f, 3.0f);
@@ -127,6 +132,9 @@ bool ShadowLiteral(std::vector<float> &shade, const ChannelImage &src, const Sha
     if (!Valid(src)) return false;
     const ShadowField f = MakeField(src, params);
     const int w = f.width, h = f.height;
+    std::vector<float> depth;
+    std::vector<Source> sources(src.image.PixelCount());
+    ComputeSources(src, depth, sources.data(), size_t(w));
     shade.assign(src.image.PixelCount(), 1.0f);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
@@ -136,7 +144,7 @@ bool ShadowLiteral(std::vector<float> &shade, const ChannelImage &src, const Sha
             for (const Tap &t : f.taps) {
                 const int sx = x + t.i, sy = y + t.j;
                 if (sx < 0 || sx >= w || sy < 0 || sy >= h) continue;  // outside: nothing
-                const Source &s = f.sources[size_t(sx) + size_t(w) * sy];
+                const Source &s = sources[size_t(sx) + size_t(w) * sy];
                 if (s.q == 0.0f) continue;  // term 0
                 sum += double(Term(f.density, t, s));
             }
@@ -145,31 +153,38 @@ bool ShadowLiteral(std::vector<float> &shade, const ChannelImage &src, const Sha
     return true;
 }
 
-bool Shadow(std::vector<float> &shade, const ChannelImage &src, const ShadowParams &params) {
+bool Shadow(std::vector<float> &shade, const ChannelImage &src, const ShadowParams &params,
+            ShadowWorkspace *workspace) {
     if (!Valid(src)) return false;
     ShadowField f = MakeField(src, params);
     const int w = f.width, h = f.height;
     shade.assign(src.image.PixelCount(), 1.0f);
     if (w == 0 || h == 0) return true;
+    ShadowWorkspace local;
+    ShadowWorkspace &ws = workspace ? *workspace : local;
 
-    // THE DATA: the sources in a zero-padded copy (so taps need no bounds checks), and per
+    // THE DATA: the sources in a zero-padded grid (so taps need no bounds checks), and per
     // column the rows holding a source (q > 0), with prefix counts: count[y·W + x] is the
     // number of sources in column x above row y.
     const int pw = w + kSide, ph = h + kSide;
-    std::vector<Source> padded(size_t(pw) * ph);
-    std::vector<uint32_t> count(size_t(h + 1) * w, 0);
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            const Source &s = f.sources[size_t(x) + size_t(w) * y];
-            padded[size_t(x + kRadius) + size_t(pw) * (y + kRadius)] = s;
-            count[size_t(y + 1) * w + x] = count[size_t(y) * w + x] + (s.q > 0.0f ? 1u : 0u);
-        }
-    std::vector<uint32_t> colStart(size_t(w) + 1, 0), fill(size_t(w), 0);
-    for (int x = 0; x < w; ++x) colStart[x + 1] = colStart[x] + count[size_t(h) * w + x];
-    std::vector<int> rows(colStart[w]);
+    ws.sources.assign(size_t(pw) * ph, Source{});
+    const Source *padded = ws.sources.data();
+    ComputeSources(src, ws.depth, ws.sources.data() + kRadius + size_t(pw) * kRadius, size_t(pw));
+    auto at = [&](int x, int y) -> const Source & {
+        return padded[size_t(x + kRadius) + size_t(pw) * size_t(y + kRadius)];
+    };
+    ws.count.assign(size_t(h + 1) * w, 0);
+    std::vector<uint32_t> &count = ws.count;
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
-            if (f.sources[size_t(x) + size_t(w) * y].q > 0.0f) rows[colStart[x] + fill[x]++] = y;
+            count[size_t(y + 1) * w + x] = count[size_t(y) * w + x] + (at(x, y).q > 0.0f ? 1u : 0u);
+    std::vector<uint32_t> colStart(size_t(w) + 1, 0), fill(size_t(w), 0);
+    for (int x = 0; x < w; ++x) colStart[x + 1] = colStart[x] + count[size_t(h) * w + x];
+    ws.rows.resize(colStart[w]);
+    std::vector<int> &rows = ws.rows;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            if (at(x, y).q > 0.0f) rows[colStart[x] + fill[x]++] = y;
 
     // The taps indexed by (i, j) for the sparse walk, and sorted nearest first (ties in
     // the literal order) for the dense walk.
@@ -182,6 +197,15 @@ bool Shadow(std::vector<float> &shade, const ChannelImage &src, const ShadowPara
     std::stable_sort(nearest.begin(), nearest.end(), [](const Tap &a, const Tap &b) {
         return a.i * a.i + a.j * a.j < b.i * b.i + b.j * b.j;
     });
+    // As separate arrays: the dense walk streams through them.
+    std::vector<int64_t> nearOffset;
+    std::vector<float> nearDirX, nearDirY, nearDist;
+    for (const Tap &t : nearest) {
+        nearOffset.push_back(t.offset);
+        nearDirX.push_back(t.dirX);
+        nearDirY.push_back(t.dirY);
+        nearDist.push_back(t.wDist);
+    }
 
     // THE SCHEDULE: rows in parallel; along a row the window's source count N slides by
     // one column per pixel. Few sources: visit just them (cost ~50 + N). Many: visit taps
@@ -211,16 +235,15 @@ bool Shadow(std::vector<float> &shade, const ChannelImage &src, const ShadowPara
                         const int j = rows[k] - y;
                         if (i == 0 && j == 0) continue;
                         const Tap &t = byIndex[size_t(i + kRadius) * kSide + size_t(j + kRadius)];
-                        sum +=
-                            double(Term(density, t, f.sources[size_t(sx) + size_t(w) * rows[k]]));
+                        sum += double(Term(density, t, at(sx, rows[k])));
                     }
                 }
             } else {
-                const Source *centre = &padded[size_t(x + kRadius) + size_t(pw) * (y + kRadius)];
-                for (const Tap &t : nearest) {
-                    const Source &s = centre[t.offset];
+                const Source *centre = &at(x, y);
+                for (size_t k = 0; k < nearOffset.size(); ++k) {
+                    const Source &s = centre[nearOffset[k]];
                     if (s.q == 0.0f) continue;
-                    sum += double(Term(density, t, s));
+                    sum += double(Term(density, nearDirX[k], nearDirY[k], nearDist[k], s));
                     if (sum >= 1.0) break;  // the rest are ≥ 0: clamp(Σ, 0, 1) = 1 already
                 }
             }

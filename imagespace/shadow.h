@@ -35,6 +35,7 @@
 // x + W·y. Functions return false when the ChannelImage's buffers do not match its size.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "core/image.h"
@@ -44,6 +45,22 @@ namespace fluoray {
 struct ShadowParams {
     float darkness = 0.67f;  // the shadow intensity, UI 0–1 ([C] default 0.67)
     float zoom = 1.0f;       // the view's zoom factor
+};
+
+// What the filter reads at a neighbour: its strength q and unit depth gradient ∇̂d
+// (0 where q = 0).
+struct ShadowSource {
+    float q = 0.0f, nx = 0.0f, ny = 0.0f;
+};
+
+// Buffers the fast filter can reuse from call to call: a frame's big allocations cost
+// page faults (about 6 µs per 4 KiB page on the development VM, 20 ms for a 1024² frame's
+// buffers). Optional; results never depend on what a workspace held before.
+struct ShadowWorkspace {
+    std::vector<float> depth;           // window depth, W·H
+    std::vector<ShadowSource> sources;  // zero-padded by the window radius on each side
+    std::vector<uint32_t> count;        // per-column prefix counts of sources
+    std::vector<int> rows;              // per column, the rows holding a source
 };
 
 // Window depth of eye depth z (see above).
@@ -57,7 +74,8 @@ bool ShadowLiteral(std::vector<float> &shade, const ChannelImage &src, const Sha
 // literal's order (so Σ is bit-identical); with many it visits taps nearest first and stops
 // once Σ ≥ 1 (every term is ≥ 0, so the clamped Σ is already exact). Matches ShadowLiteral
 // within float rounding of the double sum (well under 1e-5), for any thread count.
-bool Shadow(std::vector<float> &shade, const ChannelImage &src, const ShadowParams &params);
+bool Shadow(std::vector<float> &shade, const ChannelImage &src, const ShadowParams &params,
+            ShadowWorkspace *workspace = nullptr);
 
 // dst = src with RGB multiplied by shade (alpha and depth unchanged): spec step 4.
 bool ApplyShade(Image &dst, const Image &src, const std::vector<float> &shade, ROI roi = {});

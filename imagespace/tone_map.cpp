@@ -108,35 +108,75 @@ bool ToneMap(Image &dst, const Image &src, const ToneParams &params, ROI roi) {
     // After the pyramid is built src is no longer read except at the pixel being written,
     // so dst may alias src.
     PrepareDst(dst, src);
+    const int n = r.Width();
     ParallelRows(r, [&](int y) {
-        // Per row, interpolate each level vertically once (the first half of SampleLevel's
-        // arithmetic); per pixel only the horizontal mix remains.
-        std::vector<float> rows[kLevels];
-        if (equalize)
-            for (int k = 0; k < kLevels; ++k) {
-                const PyramidLevel &level = pyramid[size_t(k) + 1];
-                LinearTap ty = LevelTap(y, h, level.height);
-                const float *r0 = level.Row(ty.i0), *r1 = level.Row(ty.i1);
-                rows[k].resize(size_t(level.width) * 3);
-                for (size_t j = 0; j < rows[k].size(); ++j) rows[k][j] = Mix(r0[j], r1[j], ty.f);
-            }
-        glm::vec3 levels[kLevels];
-        for (int k = 0; k < kLevels; ++k) levels[k] = glm::vec3(1.0f);
-        for (int x = r.x0; x < r.x1; ++x) {
+        // THE SCHEDULE, per row: (1) each level is interpolated vertically once (the first
+        // half of SampleLevel's arithmetic) into a small row; (2) per channel, the levels'
+        // horizontal mixes are gathered into plain arrays; (3) the formula runs over the
+        // row in a loop the compiler vectorises (the 15 divisions per pixel dominate the
+        // cost; 4-wide divps instead of divss). Every lane does ToneMapPixel's operations in
+        // ToneMapPixel's order, so the result is bit-identical to ToneMapReference.
+        // Measured (2 cores, 1024², H > 0, Γ = 1): per-pixel ToneMapPixel 30 ms CPU, this
+        // row form about 3× less.
+        std::vector<float> rows[kLevels], lv[kLevels];
+        std::vector<float> in(static_cast<size_t>(n)), out(static_cast<size_t>(n));
+        for (int k = 0; k < kLevels; ++k) {
+            lv[k].assign(size_t(n), 1.0f);
+            if (!equalize) continue;
+            const PyramidLevel &level = pyramid[size_t(k) + 1];
+            LinearTap ty = LevelTap(y, h, level.height);
+            const float *r0 = level.Row(ty.i0), *r1 = level.Row(ty.i1);
+            rows[k].resize(size_t(level.width) * 3);
+            for (size_t j = 0; j < rows[k].size(); ++j) rows[k][j] = Mix(r0[j], r1[j], ty.f);
+        }
+        const float *s = &src.rgba[src.Index(r.x0, y) * 4];
+        for (int ch = 0; ch < 3; ++ch) {
             if (equalize)
                 for (int k = 0; k < kLevels; ++k) {
-                    const LinearTap &tx = columnTaps[k][x];
+                    const LinearTap *tx = &columnTaps[k][size_t(r.x0)];
                     const float *v = rows[k].data();
-                    for (int ch = 0; ch < 3; ++ch)
-                        levels[k][ch] =
-                            std::max(Mix(v[tx.i0 * 3 + ch], v[tx.i1 * 3 + ch], tx.f), kLevelFloor);
+                    float *l = lv[k].data();
+                    for (int x = 0; x < n; ++x)
+                        l[x] = std::max(Mix(v[tx[x].i0 * 3 + ch], v[tx[x].i1 * 3 + ch], tx[x].f),
+                                        kLevelFloor);
                 }
-            size_t i = src.Index(x, y);
-            const float *s = &src.rgba[i * 4];
-            const float alpha = s[3];
-            glm::vec3 t = ToneMapPixel(glm::vec3(s[0], s[1], s[2]), levels, params);
-            float *d = &dst.rgba[i * 4];
-            d[0] = t.r, d[1] = t.g, d[2] = t.b, d[3] = alpha;
+            for (int x = 0; x < n; ++x) in[size_t(x)] = s[size_t(x) * 4 + ch];
+            const float gamma = params.gamma[ch], hh = params.equalize[ch];
+            const float b = BrightnessRemap(params.brightness[ch]);
+            const float *l0 = lv[0].data(), *l1 = lv[1].data(), *l2 = lv[2].data(),
+                        *l3 = lv[3].data(), *l4 = lv[4].data();
+            float *o = out.data();
+            const float *c = in.data();
+            if (gamma == 1.0f) {
+                for (int x = 0; x < n; ++x) {
+                    float v = c[x];
+                    float rho0 = v / l0[x], rho1 = v / l1[x], rho2 = v / l2[x], rho3 = v / l3[x],
+                          rho4 = v / l4[x];
+                    v = b * v;
+                    float rhoBar =
+                        0.43f * rho0 + 0.26f * rho1 + 0.17f * rho2 + 0.10f * rho3 + 0.04f * rho4;
+                    v = (1.0f - hh) * v + hh * rhoBar;
+                    o[x] = (1.0f - hh) * v + hh * (v / (v + 1.0f));
+                }
+            } else {
+                for (int x = 0; x < n; ++x) {
+                    float v = std::pow(c[x], gamma);
+                    float rho0 = v / std::pow(l0[x], gamma), rho1 = v / std::pow(l1[x], gamma),
+                          rho2 = v / std::pow(l2[x], gamma), rho3 = v / std::pow(l3[x], gamma),
+                          rho4 = v / std::pow(l4[x], gamma);
+                    v = b * v;
+                    float rhoBar =
+                        0.43f * rho0 + 0.26f * rho1 + 0.17f * rho2 + 0.10f * rho3 + 0.04f * rho4;
+                    v = (1.0f - hh) * v + hh * rhoBar;
+                    o[x] = (1.0f - hh) * v + hh * (v / (v + 1.0f));
+                }
+            }
+            float *d = &dst.rgba[dst.Index(r.x0, y) * 4];
+            for (int x = 0; x < n; ++x) d[size_t(x) * 4 + ch] = o[x];
+        }
+        for (int x = 0; x < n; ++x) {
+            const size_t i = src.Index(r.x0 + x, y);
+            dst.rgba[i * 4 + 3] = src.rgba[i * 4 + 3];
             dst.depth[i] = src.depth[i];
         }
     });
