@@ -20,6 +20,7 @@
 // as their raw indices, never through the colour map.
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <map>
 

@@ -20,6 +20,13 @@ namespace {
 
 const std::string kDataDir = FLUORAY_DATA_DIR;
 
+// Each file on its own: the manifest's shapes are per file ("folder = ..." notes aside).
+Dataset ReadOne(const std::string &name) {
+    ReadOptions options;
+    options.series = false;
+    return ReadDataset(kDataDir + "/" + name, options);
+}
+
 bool HaveData() {
     return std::filesystem::exists(kDataDir + "/MANIFEST.tsv");
 }
@@ -88,7 +95,7 @@ bool ParseValues(const std::string &description, double *lo, double *hi) {
 TEST(RealTiff, DnaConfocalHyperstack) {
     if (!HaveData()) GTEST_SKIP() << "no real data at " << kDataDir;
     // NEUBIAS training-resources, CC-BY-4.0.
-    Dataset d = ReadDataset(kDataDir + "/neubias_xyzc_16bit__dna_conf_wf.tif");
+    Dataset d = ReadOne("neubias_xyzc_16bit__dna_conf_wf.tif");
     EXPECT_EQ(d.info.format, "imagej-tiff");
     EXPECT_EQ(d.info.size, glm::ivec3(133, 130, 45));
     EXPECT_EQ(d.info.channels, 2);
@@ -105,7 +112,7 @@ TEST(RealTiff, PaletteBeadsAreRawIndices) {
     if (!HaveData()) GTEST_SKIP() << "no real data at " << kDataDir;
     // BioImageAnalysisNotebooks, CC-BY-4.0 / BSD-3. The manifest gives values 1..156: the
     // stored indices, not the colour map's 16-bit entries.
-    Dataset d = ReadDataset(kDataDir + "/bian_Bead_Image1_crop.tif");
+    Dataset d = ReadOne("bian_Bead_Image1_crop.tif");
     ASSERT_EQ(d.info.channels, 1);
     EXPECT_EQ(d.info.type, VoxelType::U8);
     EXPECT_EQ(d.At(0, 0).dataMin, 1.0f);
@@ -120,7 +127,7 @@ TEST(RealTiff, EveryStackTiffInTheManifestMatchesShapeTypeAndRange) {
         SCOPED_TRACE(r.filename);
         Dataset d;
         try {
-            d = ReadDataset(kDataDir + "/" + r.filename);
+            d = ReadOne(r.filename);
         } catch (const Error &e) {
             ADD_FAILURE() << e.what();
             continue;
