@@ -11,5 +11,7 @@ void AddInfoCommand(CLI::App &app);
 void AddRenderCommand(CLI::App &app);
 void AddDemoCommand(CLI::App &app);
 void AddTonemapCommand(CLI::App &app);
+void AddSceneCommand(CLI::App &app);
+void AddCompareCommand(CLI::App &app);
 
 }  // namespace fluoray::cli

@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "cli/command.h"
+#include "cli/dataset_provider.h"
 #include "cli/render_options.h"
 #include "core/phantom.h"
 
@@ -22,9 +23,11 @@ void AddDemoCommand(CLI::App &app) {
     cmd->add_option("-o,--output", opt->output, "Output image (.png, .tif, .exr)");
     AddRenderOptions(cmd, *opt, /*withOutput=*/false);
     cmd->callback([opt] {
-        PhantomSettings ps;
-        Dataset ds = MakePhantom(ps);
-        RenderAndWrite(ds, *opt);
+        const std::string name = "(phantom)";
+        DatasetProvider provider;
+        provider.Add(name, MakePhantom(PhantomSettings{}));
+        Scene scene = SceneFromOptions({name}, {&provider.Load(name)}, *opt);
+        RenderAndWrite(scene, provider, *opt);
     });
 }
 

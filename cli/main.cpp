@@ -13,6 +13,9 @@ int main(int argc, char **argv) {
     fluoray::cli::AddInfoCommand(app);
     fluoray::cli::AddRenderCommand(app);
     fluoray::cli::AddDemoCommand(app);
+    fluoray::cli::AddSceneCommand(app);
+    fluoray::cli::AddTonemapCommand(app);
+    fluoray::cli::AddCompareCommand(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError &e) {

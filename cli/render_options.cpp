@@ -51,6 +51,19 @@ void AddRenderOptions(CLI::App *cmd, RenderOptions &o, bool withOutput) {
         ->expected(2);
     cmd->add_option("--colormap-source", o.colormapSource, "intensity, x, y, z or gradient")
         ->check(CLI::IsMember({"intensity", "x", "y", "z", "gradient"}));
+    cmd->add_flag("--colormap-inverse", o.colormapInverse, "Reverse the colour map");
+    cmd->add_option("--channel-mode", o.channelMode,
+                    "How channels combine: depth, layered or composite (the default)")
+        ->check(CLI::IsMember({"depth", "layered", "composite"}));
+    cmd->add_flag("--shading-overlay", o.shadingOverlay,
+                  "MIP modes: multiply by a shaded white render (hue unchanged)");
+    cmd->add_option("--shadow", o.shadow, "Shadow overlay with this intensity, 0-1");
+    cmd->add_option("--gamma", o.gamma, "2D gamma (UI units 0.1-4), G or R,G,B")->delimiter(',');
+    cmd->add_option("--brightness", o.brightness,
+                    "2D brightness B (the tone map's luminance), 0-2, B or R,G,B")
+        ->delimiter(',');
+    cmd->add_option("--equalize", o.equalize, "Scale-space equalization H, 0-1, H or R,G,B")
+        ->delimiter(',');
     cmd->add_option("--background", o.background, "Background colour R,G,B in 0-1")
         ->delimiter(',')
         ->expected(3);

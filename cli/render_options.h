@@ -37,6 +37,12 @@ struct RenderOptions {
     std::string colormap = "rainbow";
     std::vector<float> colormapRange;  // LO,HI
     std::string colormapSource = "intensity";
+    bool colormapInverse = false;
+    // Multi-channel and image-space options.
+    std::string channelMode = "composite";  // the default group's mode
+    bool shadingOverlay = false;
+    float shadow = -1.0f;                            // shadow intensity; < 0 = off
+    std::vector<float> gamma, brightness, equalize;  // group tone, UI units; 1 or 3 values
 };
 
 // Registers the options on a subcommand. `withOutput`: adds -o/--output (required).
@@ -50,14 +56,25 @@ void CheckTransferFunction(const TransferFunction &tf);
 
 }  // namespace fluoray::cli
 
+#include "core/scene.h"
+#include "render/scene_renderer.h"
+
 namespace fluoray {
 struct Dataset;
-struct ViewSetup;
-}  // namespace fluoray
+}
 
 namespace fluoray::cli {
-// The view the options describe for a loaded dataset (all channels, or --channel).
-ViewSetup MakeView(const Dataset &dataset, const RenderOptions &opt);
+
+// The default scene FluoRender builds for data files (spec section 6-7): all channels in
+// one composite group (or --channel alone), red/green/blue/white, the options applied.
+Scene SceneFromOptions(const std::vector<std::string> &files,
+                       const std::vector<const Dataset *> &datasets, const RenderOptions &opt);
+
+// Applies command-line overrides that make sense on a loaded scene file (size, threads,
+// view, background) when given explicitly.
+void CheckOutput(const RenderOptions &opt);
+
 // Renders and writes opt.output; prints one line saying what was written.
-void RenderAndWrite(const Dataset &dataset, const RenderOptions &opt);
+void RenderAndWrite(const Scene &scene, VolumeProvider &volumes, const RenderOptions &opt);
+
 }  // namespace fluoray::cli

@@ -14,6 +14,7 @@ struct Box {
     glm::vec3 Size() const { return hi - lo; }
     glm::vec3 Centre() const { return 0.5f * (lo + hi); }
     bool Empty() const { return !(hi.x > lo.x && hi.y > lo.y && hi.z > lo.z); }
+    bool operator==(const Box &) const = default;
 };
 
 // Parametric interval [t0, t1] of the ray inside the box, clipped to [ray.tMin, ray.tMax].

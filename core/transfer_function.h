@@ -28,6 +28,7 @@ struct TransferFunction {
     float highShading = 10.0f;  // ns, specular exponent. UI 0–10
 
     float AlphaPower() const { return transparent ? 2.0f : 1.0f; }
+    bool operator==(const TransferFunction &) const = default;
 };
 
 // The channel colour with its HSV value replaced by the luminance L: in [C] the colour

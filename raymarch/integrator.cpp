@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "raymarch/surface_hits.h"
+
 namespace fluoray {
 
 float HeadlightShading(float lambda, float a, float ns) {
@@ -108,15 +110,22 @@ float Fog(const MarchContext &ctx, float depth) {
 }
 
 template <typename T>
-PixelResult IntegrateDvr(const Ray &ray, const MarchContext &ctx, const RaySetup &r) {
+PixelResult IntegrateDvr(const Ray &ray, const MarchContext &ctx, const RaySetup &r,
+                         const SurfaceHits *hits) {
     const VoxelGrid<T> grid(*ctx.volume);
     const TransferFunctionConstants &tf = ctx.tf;
     const Interpolation interp = ctx.settings.interpolation;
     PixelResult out;
     glm::vec4 acc(0.0f);
     bool depthSet = false;
+    size_t nextHit = 0;  // mesh surfaces: the first hit not yet composited
+    bool opaque = false;
     for (int j = 0; j < r.samples; ++j) {
         float t = r.t0 + (float(j) + 0.5f) * r.dt;
+        if (CompositeSurfaceHits(hits, &nextHit, t, ctx, &acc, &out, &out.depth, &depthSet)) {
+            opaque = true;
+            break;
+        }
         glm::vec3 p = r.oIndex + t * r.dIndex;
         float x = Sample(grid, p, interp) * tf.normScale + tf.normBias;
         glm::vec3 delta(0.0f);
@@ -161,14 +170,19 @@ PixelResult IntegrateDvr(const Ray &ray, const MarchContext &ctx, const RaySetup
             out.depth = r.depth0 + t * r.depthPerT;
             depthSet = true;
         }
-        if (acc.a >= ctx.settings.earlyTermination) break;
+        if (acc.a >= ctx.settings.earlyTermination) {
+            opaque = true;
+            break;
+        }
     }
+    if (!opaque) CompositeSurfaceHits(hits, &nextHit, kInfinity, ctx, &acc, &out, &out.depth, &depthSet);
     out.rgba = acc;
     return out;
 }
 
 template <typename T>
-PixelResult IntegrateMip(const Ray &ray, const MarchContext &ctx, const RaySetup &r) {
+PixelResult IntegrateMip(const Ray &ray, const MarchContext &ctx, const RaySetup &r,
+                         const SurfaceHits *hits) {
     (void)ray;
     const VoxelGrid<T> grid(*ctx.volume);
     const TransferFunctionConstants &tf = ctx.tf;
@@ -178,8 +192,22 @@ PixelResult IntegrateMip(const Ray &ray, const MarchContext &ctx, const RaySetup
     glm::vec4 mx(0.0f);
     float best = 0.0f, bestV = 0.0f, bestT = 0.0f;
     glm::vec3 bestP(0.0f);
+    // Mesh surfaces: mx is the MIP of the current segment; acc holds the segments and
+    // hits composited so far (see IntegrateRay).
+    glm::vec4 acc(0.0f);
+    size_t nextHit = 0;
+    float hitDepth = kInfinity;
+    bool hitDepthSet = false, opaque = false;
     for (int j = 0; j < r.samples; ++j) {
         float t = r.t0 + (float(j) + 0.5f) * r.dt;
+        if (hits && nextHit < hits->hits.size() && hits->hits[nextHit].t < t) {
+            CompositeOver(mx, &acc);
+            mx = glm::vec4(0.0f);
+            if (CompositeSurfaceHits(hits, &nextHit, t, ctx, &acc, &out, &hitDepth, &hitDepthSet)) {
+                opaque = true;
+                break;
+            }
+        }
         glm::vec3 p = r.oIndex + t * r.dIndex;
         float x = Sample(grid, p, interp) * tf.normScale + tf.normBias;
         float v, tt;
@@ -191,6 +219,12 @@ PixelResult IntegrateMip(const Ray &ray, const MarchContext &ctx, const RaySetup
             out.surfaceDepth = r.depth0 + t * r.depthPerT;
         // The brightest sample (first one on ties) carries depth and the attribute.
         if (tt > best) best = tt, bestV = v, bestT = t, bestP = p;
+    }
+    if (hits) {
+        CompositeOver(mx, &acc);
+        if (!opaque)
+            CompositeSurfaceHits(hits, &nextHit, kInfinity, ctx, &acc, &out, &hitDepth, &hitDepthSet);
+        mx = acc;
     }
     out.rgba = mx;
     if (best > 0.0f) {
@@ -221,27 +255,59 @@ PixelResult IntegrateMip(const Ray &ray, const MarchContext &ctx, const RaySetup
             out.attribute = Saturate(range != 0.0f ? (a - s.colormapLow) / range : 0.0f);
         }
     }
+    if (hitDepth < out.depth) out.depth = hitDepth;
     return out;
 }
 
 template <typename T>
-PixelResult IntegrateTyped(const Ray &ray, const MarchContext &ctx) {
+PixelResult IntegrateTyped(const Ray &ray, const MarchContext &ctx, const SurfaceHits *hits) {
     RaySetup r = SetupRay(ray, ctx);
-    if (!r.hit) return PixelResult{};
-    if (ctx.settings.mode == RenderMode::Dvr) return IntegrateDvr<T>(ray, ctx, r);
-    return IntegrateMip<T>(ray, ctx, r);
+    if (!r.hit) {
+        // A ray that misses the volume still shows the meshes it crosses.
+        PixelResult out;
+        if (!hits || hits->hits.empty()) return out;
+        glm::vec4 acc(0.0f);
+        size_t next = 0;
+        bool depthSet = false;
+        CompositeSurfaceHits(hits, &next, kInfinity, ctx, &acc, &out, &out.depth, &depthSet);
+        out.rgba = acc;
+        return out;
+    }
+    if (ctx.settings.mode == RenderMode::Dvr) return IntegrateDvr<T>(ray, ctx, r, hits);
+    return IntegrateMip<T>(ray, ctx, r, hits);
 }
 
 }  // namespace
 
-PixelResult IntegrateRay(const Ray &ray, const MarchContext &ctx) {
+bool CompositeSurfaceHits(const SurfaceHits *hits, size_t *next, float tLimit,
+                          const MarchContext &ctx, glm::vec4 *acc, PixelResult *out, float *depth,
+                          bool *depthSet) {
+    if (!hits) return false;
+    const std::vector<SurfaceHit> &h = hits->hits;
+    while (*next < h.size() && h[*next].t < tLimit) {
+        const SurfaceHit &s = h[(*next)++];
+        glm::vec4 c = s.rgba;
+        if (ctx.settings.fog > 0.0f) {
+            float f = Fog(ctx, s.depth);
+            c.r *= 1.0f - f, c.g *= 1.0f - f, c.b *= 1.0f - f;
+        }
+        if (ctx.settings.surfaceDepth && out->surfaceDepth == kInfinity && c.a >= 0.05f)
+            out->surfaceDepth = s.depth;
+        CompositeOver(c, acc);
+        if (!*depthSet && acc->a > 0.5f) *depth = s.depth, *depthSet = true;
+        if (acc->a >= ctx.settings.earlyTermination) return true;
+    }
+    return false;
+}
+
+PixelResult IntegrateRay(const Ray &ray, const MarchContext &ctx, const SurfaceHits *hits) {
     switch (ctx.volume->type) {
         case VoxelType::U8:
-            return IntegrateTyped<uint8_t>(ray, ctx);
+            return IntegrateTyped<uint8_t>(ray, ctx, hits);
         case VoxelType::U16:
-            return IntegrateTyped<uint16_t>(ray, ctx);
+            return IntegrateTyped<uint16_t>(ray, ctx, hits);
         case VoxelType::F32:
-            return IntegrateTyped<float>(ray, ctx);
+            return IntegrateTyped<float>(ray, ctx, hits);
     }
     return PixelResult{};
 }

@@ -46,7 +46,30 @@ struct PixelResult {
     float surfaceDepth = kInfinity;  // nearest sample with t²·A ≥ 0.05
 };
 
-PixelResult IntegrateRay(const Ray &ray, const MarchContext &ctx);
+// `hits` (optional): mesh surfaces along this ray (raymarch/surface_hits.h), each
+// composited into the integral at its depth: a hit at t is composited just before the
+// first sample with t_sample > t (after the last sample if none), with its own alpha, so
+// any number of transparent layers composites exactly in depth order. Hits count for
+// the depth outputs like samples: depth where the accumulated alpha passes 0.5, and
+// surfaceDepth at the first hit with alpha ≥ 0.05. Fog applies to hits as to samples.
+// MIP modes: the samples between successive hits form segments; each segment's MIP is
+// composited "over" in depth order with the hits (result = M0 over h1 over M1 over …),
+// which is plain MIP without hits. Once the accumulated alpha reaches
+// earlyTermination after a hit (an opaque surface), later samples are ignored, also for
+// maxValue and attribute; depth is the nearer of the brightest visible sample and the
+// hit where the alpha passes 0.5. With hits == nullptr (or no hits) the result is
+// bit-identical to the march without meshes.
+struct SurfaceHits;
+PixelResult IntegrateRay(const Ray &ray, const MarchContext &ctx,
+                         const SurfaceHits *hits = nullptr);
+
+// The hit step of IntegrateRay, for marchers that place samples themselves (depth
+// groups): composites hits[*next…] with t < tLimit front to back into *acc (fog,
+// surfaceDepth, and *depth where the alpha passes 0.5, as described above) and advances
+// *next. Returns true once acc->a reaches earlyTermination. No-op for hits == nullptr.
+bool CompositeSurfaceHits(const SurfaceHits *hits, size_t *next, float tLimit,
+                          const MarchContext &ctx, glm::vec4 *acc, PixelResult *out, float *depth,
+                          bool *depthSet);
 
 // [C] headlight shading factor S (spec section 2) for λ = |l·n|.
 float HeadlightShading(float lambda, float ambient, float specular);

@@ -1,0 +1,27 @@
+// VolumeProvider over whole datasets read with io/ReadDataset, each file read once.
+#pragma once
+
+#include <map>
+#include <string>
+#include <tuple>
+
+#include "core/dataset.h"
+#include "render/scene_renderer.h"
+
+namespace fluoray::cli {
+
+class DatasetProvider : public VolumeProvider {
+  public:
+    // Reads (once) and returns the dataset of a file.
+    const Dataset &Load(const std::string &file);
+    // Registers a dataset made in memory (the demo's phantom) under a name.
+    void Add(const std::string &name, Dataset dataset);
+    const Volume &Get(const VolumeRef &ref, int frame) override;
+
+  private:
+    std::map<std::string, Dataset> datasets_;
+    // Copies of volumes whose VolumeRef overrides the voxel size, by (file, channel, time).
+    std::map<std::tuple<std::string, int, int>, Volume> respaced_;
+};
+
+}  // namespace fluoray::cli

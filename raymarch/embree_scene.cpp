@@ -1,0 +1,319 @@
+#include "raymarch/embree_scene.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <mutex>
+#include <string>
+
+#include <embree3/rtcore.h>
+
+#include "core/error.h"
+#include "core/math.h"
+
+namespace fluoray {
+
+// One mesh as the filter sees it: world-space normals, triangles and per-triangle
+// diffuse colour and alpha, plus the look's constants.
+struct GeometryData {
+    std::vector<glm::vec3> normals;  // world, unit; empty: use the geometric normal
+    std::vector<glm::uvec3> triangles;
+    std::vector<glm::vec4> triangleColor;  // Kd, alpha per triangle; empty: `color`
+    glm::vec4 color{1.0f};
+    float ambient = 0.3f, specular = 0.2f, shininess = 30.0f;
+};
+
+struct EmbreeScene::Impl {
+    RTCDevice device = nullptr;
+    RTCScene scene = nullptr;
+    std::vector<GeometryData> geometries;  // indexed by Embree geomID
+    size_t triangles = 0;
+    std::mutex errorMutex;
+    std::string error;  // first Embree error, if any
+
+    ~Impl() {
+        if (scene) rtcReleaseScene(scene);
+        if (device) rtcReleaseDevice(device);
+    }
+};
+
+namespace {
+
+void ErrorCallback(void *user, RTCError code, const char *message) {
+    auto *impl = static_cast<EmbreeScene::Impl *>(user);
+    std::lock_guard<std::mutex> lock(impl->errorMutex);
+    if (impl->error.empty())
+        impl->error = "Embree error " + std::to_string(int(code)) + ": " + (message ? message : "");
+}
+
+glm::dmat3 RotationDeg(glm::dvec3 deg) {
+    auto rx = [](double a) {
+        double c = std::cos(a), s = std::sin(a);
+        return glm::dmat3(1, 0, 0, 0, c, s, 0, -s, c);  // column-major
+    };
+    auto ry = [](double a) {
+        double c = std::cos(a), s = std::sin(a);
+        return glm::dmat3(c, 0, -s, 0, 1, 0, s, 0, c);
+    };
+    auto rz = [](double a) {
+        double c = std::cos(a), s = std::sin(a);
+        return glm::dmat3(c, s, 0, -s, c, 0, 0, 0, 1);
+    };
+    return rx(Radians(deg.x)) * ry(Radians(deg.y)) * rz(Radians(deg.z));
+}
+
+// The extended context the filter reads: where to record each lane's hits.
+struct CollectContext {
+    RTCIntersectContext base;
+    const EmbreeScene::Impl *impl;
+    SurfaceHits *lanes;  // lanes[i] for ray i of the packet (N = 1: lanes[0])
+    bool occludeOnly;
+};
+
+// Shading of one hit (core/mesh.h): two-sided headlight, premultiplied.
+SurfaceHit ShadeHit(const GeometryData &g, uint32_t geomID, uint32_t prim, float u, float v,
+                    glm::vec3 ng, glm::vec3 dir, float t, bool occludeOnly) {
+    SurfaceHit h;
+    h.t = t;
+    h.geometry = geomID;
+    glm::vec3 n = ng;
+    if (!g.normals.empty()) {
+        const glm::uvec3 &tri = g.triangles[prim];
+        n = (1.0f - u - v) * g.normals[tri.x] + u * g.normals[tri.y] + v * g.normals[tri.z];
+        // Interpolated normals can cancel; the geometric normal stands in.
+        if (!(glm::dot(n, n) > 1e-12f)) n = ng;
+    }
+    float len = glm::length(n);
+    n = len > 0.0f ? n / len : -dir;
+    float cosine = glm::dot(n, dir);
+    if (cosine > 0.0f) n = -n;  // turned towards the eye
+    float lambda = std::fabs(cosine);
+    glm::vec4 kd = g.triangleColor.empty() ? g.color : g.triangleColor[prim];
+    float spec = g.specular * std::pow(lambda, g.shininess);
+    glm::vec3 rgb;
+    for (int c = 0; c < 3; ++c) rgb[c] = std::max(lambda * kd[c] + spec, g.ambient * kd[c]);
+    float a = kd.a;
+    h.normal = n;
+    h.rgba = occludeOnly ? glm::vec4(0.0f, 0.0f, 0.0f, a) : glm::vec4(rgb * a, a);
+    return h;
+}
+
+void CollectFilter(const RTCFilterFunctionNArguments *args) {
+    const auto *ctx = reinterpret_cast<const CollectContext *>(args->context);
+    const auto *g = static_cast<const GeometryData *>(args->geometryUserPtr);
+    const unsigned int n = args->N;
+    for (unsigned int i = 0; i < n; ++i) {
+        if (args->valid[i] != -1) continue;
+        RTCRayN *ray = args->ray;
+        RTCHitN *hit = args->hit;
+        glm::vec3 dir(RTCRayN_dir_x(ray, n, i), RTCRayN_dir_y(ray, n, i), RTCRayN_dir_z(ray, n, i));
+        glm::vec3 ng(RTCHitN_Ng_x(hit, n, i), RTCHitN_Ng_y(hit, n, i), RTCHitN_Ng_z(hit, n, i));
+        unsigned int geomID = RTCHitN_geomID(hit, n, i);
+        ctx->lanes[i].hits.push_back(ShadeHit(*g, geomID, RTCHitN_primID(hit, n, i),
+                                              RTCHitN_u(hit, n, i), RTCHitN_v(hit, n, i), ng, dir,
+                                              RTCRayN_tfar(ray, n, i), ctx->occludeOnly));
+        // Facing sign, for merging twins below: stored in the normal's orientation
+        // relative to Ng is lost, so keep it in the geometry id's top bit.
+        if (glm::dot(ng, dir) > 0.0f) ctx->lanes[i].hits.back().geometry |= 0x80000000u;
+        args->valid[i] = 0;  // reject: traversal goes on to the next surface
+    }
+}
+
+// Sorts, merges the twins of shared edges and fills depths.
+void FinishHits(const Ray &ray, const Camera &camera, SurfaceHits *hits) {
+    std::vector<SurfaceHit> &h = hits->hits;
+    std::stable_sort(h.begin(), h.end(),
+                     [](const SurfaceHit &a, const SurfaceHit &b) { return a.t < b.t; });
+    size_t out = 0;
+    for (size_t i = 0; i < h.size(); ++i) {
+        bool twin = false;
+        for (size_t k = out; k-- > 0;) {
+            if (h[i].t - h[k].t > 1e-5f * std::max(1.0f, std::fabs(h[i].t))) break;
+            if (h[k].geometry == h[i].geometry) twin = true;
+        }
+        if (!twin) h[out++] = h[i];
+    }
+    h.resize(out);
+    float depth0 = camera.Depth(ray.o);
+    float depthPerT = float(glm::dot(glm::dvec3(ray.d), camera.forward));
+    for (SurfaceHit &s : h) {
+        s.geometry &= 0x7fffffffu;
+        s.depth = depth0 + s.t * depthPerT;
+    }
+}
+
+}  // namespace
+
+EmbreeScene::EmbreeScene(const std::vector<Mesh> &meshes) : impl_(std::make_unique<Impl>()) {
+    Impl &m = *impl_;
+    m.device = rtcNewDevice(nullptr);
+    if (!m.device)
+        throw Error("Embree: cannot create a device (error " +
+                    std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
+    rtcSetDeviceErrorFunction(m.device, ErrorCallback, &m);
+    m.scene = rtcNewScene(m.device);
+    rtcSetSceneFlags(m.scene, RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneBuildQuality(m.scene, RTC_BUILD_QUALITY_MEDIUM);  // no spatial splits
+
+    // 1. World-space copies of every visible mesh.
+    std::vector<const Mesh *> visible;
+    for (const Mesh &mesh : meshes)
+        if (mesh.visible && !mesh.triangles.empty()) visible.push_back(&mesh);
+    m.geometries.resize(visible.size());
+    for (size_t gi = 0; gi < visible.size(); ++gi) {
+        const Mesh &mesh = *visible[gi];
+        const MeshTransform &tr = mesh.transform;
+        glm::dmat3 rs = RotationDeg(tr.rotateDeg) *
+                        glm::dmat3(tr.scale.x, 0, 0, 0, tr.scale.y, 0, 0, 0, tr.scale.z);
+        double det = glm::determinant(rs);
+        if (!std::isfinite(det) || det == 0.0)
+            throw Error("mesh " + mesh.name + ": the transform is singular (a zero scale?)");
+        glm::dmat3 normalMatrix = glm::transpose(glm::inverse(rs));
+        GeometryData &g = m.geometries[gi];
+        g.triangles = mesh.triangles;
+        const size_t nv = mesh.positions.size();
+        for (const glm::uvec3 &t : mesh.triangles)
+            if (t.x >= nv || t.y >= nv || t.z >= nv)
+                throw Error("mesh " + mesh.name + ": a triangle indexes past the " +
+                            std::to_string(nv) + " vertices");
+        const MeshLook &look = mesh.look;
+        g.color = glm::vec4(look.color, look.alpha);
+        g.ambient = look.ambient, g.specular = look.specular, g.shininess = look.shininess;
+        if (look.fileMaterials && mesh.triangleMaterials.size() == mesh.triangles.size()) {
+            g.triangleColor.resize(mesh.triangles.size());
+            for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+                uint32_t mi = mesh.triangleMaterials[t];
+                const MeshMaterial mat =
+                    mi < mesh.materials.size() ? mesh.materials[mi] : MeshMaterial{};
+                g.triangleColor[t] = glm::vec4(mat.diffuse, mat.alpha * look.alpha);
+            }
+        }
+        if (mesh.normals.size() == nv) {
+            g.normals.resize(nv);
+            for (size_t i = 0; i < nv; ++i) {
+                glm::vec3 n = glm::vec3(normalMatrix * glm::dvec3(mesh.normals[i]));
+                float len = glm::length(n);
+                g.normals[i] = len > 0.0f ? n / len : glm::vec3(0.0f);
+            }
+        }
+
+        // 2. The Embree geometry: vertices in world space, shared index buffer layout.
+        RTCGeometry geom = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+        auto *vb = static_cast<float *>(rtcSetNewGeometryBuffer(
+            geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), nv));
+        auto *ib = static_cast<unsigned *>(
+            rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                    3 * sizeof(unsigned), mesh.triangles.size()));
+        if (!vb || !ib) {
+            rtcReleaseGeometry(geom);
+            throw Error("mesh " + mesh.name + ": Embree could not allocate its buffers (" +
+                        m.error + ")");
+        }
+        const glm::dvec3 shift = tr.translate + tr.pivot;
+        for (size_t i = 0; i < nv; ++i) {
+            glm::dvec3 p = shift + rs * (glm::dvec3(mesh.positions[i]) - tr.pivot);
+            if (!std::isfinite(p.x + p.y + p.z)) {
+                rtcReleaseGeometry(geom);
+                throw Error("mesh " + mesh.name + ": vertex " + std::to_string(i) +
+                            " is not finite after the transform");
+            }
+            vb[3 * i] = float(p.x), vb[3 * i + 1] = float(p.y), vb[3 * i + 2] = float(p.z);
+        }
+        std::memcpy(ib, mesh.triangles.data(), mesh.triangles.size() * sizeof(glm::uvec3));
+        rtcSetGeometryUserData(geom, &g);
+        rtcSetGeometryIntersectFilterFunction(geom, CollectFilter);
+        rtcCommitGeometry(geom);
+        // The scene holds the geometry now; geomID gi indexes `geometries`.
+        rtcAttachGeometryByID(m.scene, geom, unsigned(gi));
+        rtcReleaseGeometry(geom);
+        m.triangles += mesh.triangles.size();
+    }
+
+    // 3. Build once.
+    rtcCommitScene(m.scene);
+    if (!m.error.empty()) throw Error("mesh scene: " + m.error);
+}
+
+EmbreeScene::~EmbreeScene() = default;
+
+bool EmbreeScene::Empty() const {
+    return impl_->triangles == 0;
+}
+size_t EmbreeScene::TriangleCount() const {
+    return impl_->triangles;
+}
+
+void EmbreeScene::Trace(const Ray &ray, const Camera &camera, bool occludeOnly,
+                        SurfaceHits *hits) const {
+    hits->Clear();
+    if (Empty()) return;
+    CollectContext ctx;
+    rtcInitIntersectContext(&ctx.base);
+    ctx.impl = impl_.get();
+    ctx.lanes = hits;
+    ctx.occludeOnly = occludeOnly;
+    RTCRayHit rh;
+    rh.ray.org_x = ray.o.x, rh.ray.org_y = ray.o.y, rh.ray.org_z = ray.o.z;
+    rh.ray.dir_x = ray.d.x, rh.ray.dir_y = ray.d.y, rh.ray.dir_z = ray.d.z;
+    rh.ray.tnear = ray.tMin;
+    rh.ray.tfar = ray.tMax;
+    rh.ray.time = 0.0f;
+    rh.ray.mask = 0xffffffffu;
+    rh.ray.id = 0;
+    rh.ray.flags = 0;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(impl_->scene, &ctx.base, &rh);
+    FinishHits(ray, camera, hits);
+}
+
+void EmbreeScene::Trace16(const Ray *rays, int count, const Camera &camera, bool occludeOnly,
+                          SurfaceHits *hits) const {
+    for (int i = 0; i < count; ++i) hits[i].Clear();
+    if (Empty() || count <= 0) return;
+    count = std::min(count, 16);
+    CollectContext ctx;
+    rtcInitIntersectContext(&ctx.base);
+    ctx.base.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // a row of primary rays
+    ctx.impl = impl_.get();
+    ctx.lanes = hits;
+    ctx.occludeOnly = occludeOnly;
+    alignas(64) int valid[16];
+    alignas(64) RTCRayHit16 rh;
+    for (int i = 0; i < 16; ++i) {
+        const Ray &r = rays[std::min(i, count - 1)];
+        valid[i] = i < count ? -1 : 0;
+        rh.ray.org_x[i] = r.o.x, rh.ray.org_y[i] = r.o.y, rh.ray.org_z[i] = r.o.z;
+        rh.ray.dir_x[i] = r.d.x, rh.ray.dir_y[i] = r.d.y, rh.ray.dir_z[i] = r.d.z;
+        rh.ray.tnear[i] = r.tMin;
+        rh.ray.tfar[i] = r.tMax;
+        rh.ray.time[i] = 0.0f;
+        rh.ray.mask[i] = 0xffffffffu;
+        rh.ray.id[i] = unsigned(i);
+        rh.ray.flags[i] = 0;
+        rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect16(valid, impl_->scene, &ctx.base, &rh);
+    for (int i = 0; i < count; ++i) FinishHits(rays[i], camera, &hits[i]);
+}
+
+void TraceTile(const SurfaceLayer &layer, const Camera &camera, ROI tile,
+               std::vector<SurfaceHits> *hits) {
+    const int w = tile.Width(), h = tile.Height();
+    if (hits->size() < size_t(w) * size_t(h)) hits->resize(size_t(w) * size_t(h));
+    Ray rays[16];
+    for (int y = tile.y0; y < tile.y1; ++y)
+        for (int x0 = tile.x0; x0 < tile.x1; x0 += 16) {
+            int n = std::min(16, tile.x1 - x0);
+            for (int i = 0; i < n; ++i) rays[i] = camera.GenerateRay(x0 + i + 0.5, y + 0.5);
+            SurfaceHits *out = &(*hits)[size_t(y - tile.y0) * w + (x0 - tile.x0)];
+            if (!layer.Active()) {
+                for (int i = 0; i < n; ++i) out[i].Clear();
+                continue;
+            }
+            layer.scene->Trace16(rays, n, camera, layer.occludeOnly, out);
+        }
+}
+
+}  // namespace fluoray

@@ -1,0 +1,25 @@
+// One channel rendered with mesh surfaces composited into its ray integral
+// (integrator.h, IntegrateRay with hits). It is RenderChannel (render.h) with one step
+// added per tile: the tile's rays are first traced through the meshes as Embree packets
+// (embree_scene.h, TraceTile), then each pixel is integrated with its own hit list.
+// It always uses the reference integrator; the fast marcher (fast_march.h) does not
+// composite surfaces, so the scene renderer calls this whenever meshes are shown.
+// Tiles and pixels are independent as in render.h: the image is the same for any
+// thread count.
+#pragma once
+
+#include "core/camera.h"
+#include "core/image.h"
+#include "raymarch/embree_scene.h"
+#include "raymarch/integrator.h"
+
+namespace fluoray {
+
+void RenderTileWithSurfaces(const MarchContext &ctx, const SurfaceLayer &surfaces, ROI tile,
+                            ChannelImage *out);
+
+ChannelImage RenderChannelWithSurfaces(const Volume &volume, const TransferFunction &tf,
+                                       const MarchSettings &settings, const Camera &camera,
+                                       const SurfaceLayer &surfaces);
+
+}  // namespace fluoray

@@ -1,0 +1,214 @@
+#include "render/scene_renderer.h"
+
+#include <memory>
+
+#include "core/error.h"
+#include "imagespace/colormap_mip.h"
+#include "imagespace/composite.h"
+#include "imagespace/shading_overlay.h"
+#include "imagespace/shadow.h"
+#include "imagespace/tone_map.h"
+#include "raymarch/depth_group.h"
+#include "raymarch/embree_scene.h"
+#include "raymarch/render.h"
+#include "raymarch/surface_render.h"
+
+namespace fluoray {
+
+namespace {
+
+MarchSettings ChannelMarch(const Scene &scene, const Channel &ch) {
+    MarchSettings ms;
+    ms.mode = ch.mode;
+    ms.interpolation = ch.interpolation;
+    ms.colormapSource = ch.colormap.source;
+    ms.colormapLow = ch.colormap.low;
+    ms.colormapHigh = ch.colormap.high;
+    ms.clip = ch.clip;
+    ms.fog = scene.fog;
+    ms.surfaceDepth = ch.shadow.enabled;
+    return ms;
+}
+
+// Steps 3 (overlays) for one marched channel, leaving premultiplied RGBA.
+Image ChannelOverlays(const Scene &scene, const Channel &ch, const Volume &volume,
+                      const Camera &camera, const ChannelImage &marched) {
+    Image img = marched.image;
+    if (ch.mode == RenderMode::Cmip) {
+        ColormapMipParams cp;
+        cp.colormap = ch.colormap.name;
+        cp.inverse = ch.colormap.inverse ? -1.0f : 1.0f;
+        cp.color1 = EffectiveColor(ch.tf);
+        cp.alphaPower = ch.tf.AlphaPower();
+        // u was already mapped through the range by the marcher.
+        img = ColormapMip(marched, cp);
+    }
+    if (ch.shadingOverlay && ch.mode != RenderMode::Dvr) {
+        // The paper's section 4.4: the channel again as white, shaded, normal compositing.
+        TransferFunction white = ch.tf;
+        white.color = glm::vec3(1.0f);
+        white.luminance = 1.0f;
+        white.shading = true;
+        MarchSettings ms = ChannelMarch(scene, ch);
+        ms.mode = RenderMode::Dvr;
+        ms.surfaceDepth = false;
+        ChannelImage shaded = RenderChannel(volume, white, ms, camera);
+        img = ShadingOverlay(img, shaded.image);
+    }
+    if (ch.shadow.enabled) {
+        ShadowParams sp;
+        sp.darkness = ch.shadow.intensity;
+        sp.zoom = float(scene.camera.settings.zoom);
+        ChannelImage withImg = marched;
+        withImg.image = img;
+        img = ShadowOverlay(withImg, sp);
+    }
+    return img;
+}
+
+Image ToneMapped(const Image &img, const ToneParams &tone) {
+    if (tone == ToneParams{}) return img;  // the identity: skip the pyramid
+    return ToneMap(img, tone);
+}
+
+Image Combine(GroupMode mode, const Image &front, const Image &back) {
+    return mode == GroupMode::Layered ? Over(front, back) : Add(front, back);
+}
+
+int FrameOf(const Scene &scene, const Channel &ch) {
+    return ch.source.frame >= 0 ? ch.source.frame : scene.frame;
+}
+
+// Meshes (spec section 9): the first march of the view composites them in colour, every
+// later one lets them occlude only (raymarch/embree_scene.h, SurfaceLayer), so a mesh is
+// seen once in layered and composite views and hides what lies behind it in each channel.
+// Marches with meshes use the reference integrator (raymarch/surface_render.h).
+SurfaceLayer NextSurfaceLayer(const EmbreeScene *meshes, bool *meshesShown) {
+    SurfaceLayer s{meshes, *meshesShown};
+    *meshesShown = true;
+    return s;
+}
+
+ChannelImage MarchChannel(const Volume &vol, const TransferFunction &tf, const MarchSettings &ms,
+                          const Camera &camera, const EmbreeScene *meshes, bool *meshesShown) {
+    if (!meshes || meshes->Empty()) return RenderChannel(vol, tf, ms, camera);
+    return RenderChannelWithSurfaces(vol, tf, ms, camera, NextSurfaceLayer(meshes, meshesShown));
+}
+
+Image RenderGroup(const Scene &scene, const Group &g, VolumeProvider &volumes, const Camera &camera,
+                  const EmbreeScene *meshes, bool *meshesShown) {
+    std::vector<const Channel *> visible;
+    for (const Channel &c : g.channels)
+        if (c.visible) visible.push_back(&c);
+    Image result(camera.width, camera.height);
+    if (visible.empty()) return result;
+
+    if (g.mode == GroupMode::Depth && visible.size() > 1) {
+        std::vector<DepthGroupChannel> dg;
+        for (const Channel *c : visible)
+            dg.push_back(
+                {&volumes.Get(c->source, FrameOf(scene, *c)), c->tf, ChannelMarch(scene, *c)});
+        ChannelImage marched = RenderDepthGroup(
+            dg, camera, meshes ? NextSurfaceLayer(meshes, meshesShown) : SurfaceLayer{});
+        // Group overlays: the first channel's shadow settings stand for the group.
+        Channel proxy = *visible[0];
+        proxy.mode = visible[0]->mode;
+        proxy.shadingOverlay = false;
+        proxy.shadow.enabled = false;
+        for (const Channel *c : visible)
+            if (c->shadow.enabled) proxy.shadow = c->shadow;
+        Image img = ChannelOverlays(scene, proxy, *dg[0].volume, camera, marched);
+        return ToneMapped(img, g.tone);
+    }
+
+    // Layered or composite: each channel alone. Over runs back to front so that the
+    // first channel in the list ends up in front.
+    std::vector<Image> images;
+    for (const Channel *c : visible) {
+        const Volume &vol = volumes.Get(c->source, FrameOf(scene, *c));
+        ChannelImage marched =
+            MarchChannel(vol, c->tf, ChannelMarch(scene, *c), camera, meshes, meshesShown);
+        images.push_back(ToneMapped(ChannelOverlays(scene, *c, vol, camera, marched), g.tone));
+    }
+    result = images.back();
+    for (size_t i = images.size() - 1; i-- > 0;) result = Combine(g.mode, images[i], result);
+    return result;
+}
+
+}  // namespace
+
+const Mesh &VolumeProvider::GetMesh(const std::string &file) {
+    throw FileError(file, "this renderer was given no mesh reader");
+}
+
+Camera SceneCameraFor(const Scene &scene, const Box &bounds) {
+    const SceneCamera &sc = scene.camera;
+    if (!sc.lookAt) return OrbitCamera(bounds, sc.settings, scene.width, scene.height);
+    double size = sc.settings.projection == Projection::Orthographic
+                      ? (sc.orthoHeight > 0.0 ? sc.orthoHeight : double(bounds.Size().y))
+                      : sc.settings.fovYDeg;
+    return LookAtCamera(sc.eye, sc.target, sc.up, sc.settings.projection, size, scene.width,
+                        scene.height);
+}
+
+Box SceneBounds(const Scene &scene, VolumeProvider &volumes) {
+    Box b;
+    bool any = false;
+    for (const Group &g : scene.layers)
+        for (const Channel &c : g.channels) {
+            if (!c.visible || !g.visible) continue;
+            Box v = volumes.Get(c.source, FrameOf(scene, c)).WorldBounds();
+            b.lo = any ? glm::min(b.lo, v.lo) : v.lo;
+            b.hi = any ? glm::max(b.hi, v.hi) : v.hi;
+            any = true;
+        }
+    if (!any) throw Error("scene has no visible channel");
+    return b;
+}
+
+Image RenderScene(const Scene &sceneIn, VolumeProvider &volumes) {
+    Scene scene = sceneIn;
+    ApplyLinks(scene);
+    Camera camera = SceneCameraFor(scene, SceneBounds(scene, volumes));
+
+    // The meshes of the view, in world space, as one BVH built once for the frame.
+    std::unique_ptr<EmbreeScene> meshScene;
+    std::vector<Mesh> meshes;
+    for (const MeshLayer &m : scene.meshes) {
+        if (!m.visible) continue;
+        Mesh mesh = volumes.GetMesh(m.file);
+        if (!m.name.empty()) mesh.name = m.name;
+        mesh.look = m.look;
+        mesh.transform = m.transform;
+        meshes.push_back(std::move(mesh));
+    }
+    if (!meshes.empty()) meshScene = std::make_unique<EmbreeScene>(meshes);
+    meshes.clear();
+    bool meshesShown = false;
+
+    Image combined(camera.width, camera.height);
+    if (scene.mode == GroupMode::Depth) {
+        // The whole view in depth mode: every visible channel in one shared march.
+        Group all;
+        all.mode = GroupMode::Depth;
+        for (const Group &g : scene.layers)
+            if (g.visible)
+                for (const Channel &c : g.channels) all.channels.push_back(c);
+        all.tone = ToneParams{};
+        combined = RenderGroup(scene, all, volumes, camera, meshScene.get(), &meshesShown);
+    } else {
+        std::vector<Image> groups;
+        for (const Group &g : scene.layers)
+            if (g.visible)
+                groups.push_back(
+                    RenderGroup(scene, g, volumes, camera, meshScene.get(), &meshesShown));
+        if (!groups.empty()) {
+            combined = groups.back();
+            for (size_t i = groups.size() - 1; i-- > 0;)
+                combined = Combine(scene.mode, groups[i], combined);
+        }
+    }
+    return ViewPass(combined, scene.viewTone, scene.background);
+}
+
+}  // namespace fluoray

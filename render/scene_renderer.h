@@ -1,0 +1,38 @@
+// Rendering a Scene to an Image (DESIGN.md, "The renderer, per frame"):
+//   1. resolve the camera from the union of the channels' volume bounds;
+//   2. per layer (group): a depth group is one march over all its channels; a layered
+//      or composite group marches each channel alone;
+//   3. per channel (or depth group) in image space: colour-mapped MIP mapping, shading
+//      overlay, shadow overlay, then the group's tone map;
+//   4. channels of a group combined by its mode (over in list order, or added), groups
+//      combined by the view's mode, then the view-level pass onto the background.
+// This is the only place that hands ChannelImages from raymarch/ to imagespace/.
+#pragma once
+
+#include "core/image.h"
+#include "core/mesh.h"
+#include "core/scene.h"
+
+namespace fluoray {
+
+// Where the renderer gets voxels: the CLI implements it over io/ (files, series, caches).
+class VolumeProvider {
+  public:
+    virtual ~VolumeProvider() = default;
+    // The volume of `ref` at time point `frame` (ref.frame, if ≥ 0, overrides it).
+    // Throws fluoray::Error naming the file when it cannot be read.
+    virtual const Volume &Get(const VolumeRef &ref, int frame) = 0;
+    // The mesh geometry of a file (Scene::meshes; look and transform come from the
+    // scene). Throws fluoray::Error naming the file; the default has no mesh reader.
+    virtual const Mesh &GetMesh(const std::string &file);
+};
+
+// The camera the scene describes, framing `bounds` (world units).
+Camera SceneCameraFor(const Scene &scene, const Box &bounds);
+
+// World bounds of every visible channel's volume (their union).
+Box SceneBounds(const Scene &scene, VolumeProvider &volumes);
+
+Image RenderScene(const Scene &scene, VolumeProvider &volumes);
+
+}  // namespace fluoray
