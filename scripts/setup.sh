@@ -17,6 +17,7 @@ PACKAGES=(
   libtiff-dev                # TIFF stacks in, TIFF images out
   libpng-dev zlib1g-dev      # PNG output; deflate for NRRD/ND2
   libzstd-dev                # zstd-compressed CZI subblocks
+  libbz2-dev                 # bzip2-encoded NRRD
   nlohmann-json3-dev         # scene files, --json output
   libcli11-dev               # command-line parsing
   libhwy-dev                 # Highway: SIMD with run-time dispatch
