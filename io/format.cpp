@@ -12,7 +12,9 @@
 #include "core/error.h"
 #include "io/czi.h"
 #include "io/nd2.h"
+#include "io/lsm.h"
 #include "io/nrrd.h"
+#include "io/ome_tiff.h"
 #include "io/series.h"
 #include "io/tiff.h"
 
@@ -22,9 +24,12 @@ namespace {
 
 // TIFF-based files: plain and ImageJ stacks today.
 Dataset ReadTiffDataset(const std::string &path, const ReadOptions &options) {
-    // HOOK (OME-TIFF / LSM): open a TiffFile here and route by page 0 before the stack
-    // reader: an ImageDescription holding OME-XML ("<?xml" ... "<OME") → the OME-TIFF
-    // reader, a CZ_LSMINFO tag (34412) → the LSM reader. Until then every TIFF is a stack.
+    // OME-XML in page 0's description → OME-TIFF; a CZ_LSMINFO tag (34412) → LSM.
+    {
+        TiffFile file(path);
+        if (IsOmeTiff(file)) return ReadOmeTiff(path, options);
+        if (IsLsm(file)) return ReadLsm(path, options);
+    }
     return ReadTiffStack(path, options);
 }
 

@@ -1,0 +1,24 @@
+// Copying decoded TIFF pages into volume planes, shared by the TIFF-based readers of
+// composite formats (OME-TIFF, LSM, OIB/OIF). Pixels come from TiffFile::ReadPage (host
+// byte order, samples interleaved) and are converted as io/raw.h states.
+#pragma once
+
+#include <vector>
+
+#include "io/raw.h"
+#include "io/tiff.h"
+
+namespace fluoray {
+
+// The sample type of a page; throws naming the file for bit depths fluoray cannot store.
+SampleType TiffSampleType(const TiffFile &file, int page);
+
+// Decodes `page` into `scratch` (checked against the file first).
+void DecodeTiffPage(const TiffFile &file, int page, std::vector<uint8_t> *scratch);
+
+// Copies sample `sample` of every pixel of a decoded page into z plane `z` of `dst`; the
+// page must match the volume's x/y size.
+void CopyPageSample(const TiffFile &file, int page, const std::vector<uint8_t> &pixels, int sample,
+                    Volume *dst, int z);
+
+}  // namespace fluoray
