@@ -5,6 +5,7 @@
 //
 //   build-fast/raymarch_bench --benchmark_min_time=2
 //   FLUORAY_BENCH_SIZE=256x256x64 FLUORAY_BENCH_IMAGE=512 build-fast/raymarch_bench
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -14,7 +15,9 @@
 
 #include "bench/bench_volume.h"
 #include "core/parallel.h"
+#include "raymarch/fast_march.h"
 #include "raymarch/render.h"
+#include "raymarch/simd_sample.h"
 
 using namespace fluoray;
 
@@ -23,10 +26,18 @@ namespace {
 glm::ivec3 gVolumeSize{512, 512, 128};
 int gImage = 1024;
 std::unique_ptr<Volume> gVolume;
+std::unique_ptr<MacrocellGrid> gGrid;
 
 const Volume &BenchVolume() {
     if (!gVolume) gVolume = std::make_unique<Volume>(MakeBenchVolume(gVolumeSize));
     return *gVolume;
+}
+
+// Built once per volume, as VTK's fixed-point mapper keeps its min/max volume across
+// frames; BM_BuildGrid times the build.
+const MacrocellGrid &BenchGrid() {
+    if (!gGrid) gGrid = std::make_unique<MacrocellGrid>(BuildMacrocellGrid(BenchVolume()));
+    return *gGrid;
 }
 
 // The number of samples the reference marcher places on every ray of the frame.
@@ -46,11 +57,15 @@ double ReferenceSamples(const MarchContext &ctx) {
     return n;
 }
 
-enum class Engine { Reference };
-const char *EngineName(Engine e) {
+enum class Engine { Reference, FastScalar, FastSimd };
+std::string EngineName(Engine e) {
     switch (e) {
         case Engine::Reference:
             return "reference";
+        case Engine::FastScalar:
+            return "fast-scalar";
+        case Engine::FastSimd:
+            return std::string("fast-simd-") + SimdTargetName();
     }
     return "?";
 }
@@ -63,19 +78,49 @@ void BM_Render(benchmark::State &state, Engine engine, RenderMode mode, Projecti
     MarchSettings ms = BenchMarchSettings(mode);
     Camera cam = BenchCamera(vol, projection, gImage, gImage);
     double samples = ReferenceSamples(CommitMarch(vol, tf, ms, cam));
-    (void)engine;
+    FastMarchOptions fo;
+    fo.grid = &BenchGrid();
+    fo.simd = engine == Engine::FastSimd;
+    ms.reference = engine == Engine::Reference;
+    FastMarchStats stats;
+    if (engine != Engine::Reference) {
+        fo.stats = &stats;  // one counted frame, outside the timing
+        RenderChannelFast(vol, tf, ms, cam, fo);
+        fo.stats = nullptr;
+        state.counters["Msamples_taken"] = double(stats.samplesTaken) * 1e-6;
+        state.counters["Mcell_visits"] = double(stats.cellVisits) * 1e-6;
+        state.counters["Mruns"] = double(stats.runs) * 1e-6;
+    }
+    double seconds = 0.0;
     for (auto _ : state) {
-        ChannelImage img = RenderChannel(vol, tf, ms, cam);
+        auto start = std::chrono::steady_clock::now();
+        ChannelImage img = ms.reference ? RenderChannel(vol, tf, ms, cam)
+                                        : RenderChannelFast(vol, tf, ms, cam, fo);
         benchmark::DoNotOptimize(img.image.rgba.data());
+        seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     }
     double frames = double(state.iterations());
-    state.counters["ms_per_frame"] =
-        benchmark::Counter(frames * 1e3, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+    state.counters["ms_per_frame"] = seconds / frames * 1e3;
     state.counters["samples_per_s"] =
         benchmark::Counter(frames * samples, benchmark::Counter::kIsRate);
     state.counters["Msamples_per_frame"] = samples * 1e-6;
     state.counters["peak_rss_MB"] = double(PeakRssBytes()) / (1024.0 * 1024.0);
     state.counters["volume_MB"] = double(vol.bytes.size()) / (1024.0 * 1024.0);
+    SetThreadCount(0);
+}
+
+void BM_BuildGrid(benchmark::State &state, int threads) {
+    const Volume &vol = BenchVolume();
+    SetThreadCount(threads);
+    size_t bytes = 0;
+    for (auto _ : state) {
+        MacrocellGrid g = BuildMacrocellGrid(vol);
+        bytes = g.Bytes();
+        benchmark::DoNotOptimize(g.range.data());
+    }
+    state.counters["grid_KB"] = double(bytes) / 1024.0;
+    state.counters["volume_GB_per_s"] = benchmark::Counter(
+        double(state.iterations()) * double(vol.bytes.size()) * 1e-9, benchmark::Counter::kIsRate);
     SetThreadCount(0);
 }
 
@@ -88,10 +133,18 @@ int main(int argc, char **argv) {
     char vol[64];
     std::snprintf(vol, sizeof vol, "vol:%dx%dx%d_u16/image:%dx%d", gVolumeSize.x, gVolumeSize.y,
                   gVolumeSize.z, gImage, gImage);
-    for (Engine engine : {Engine::Reference})
+    for (int threads : {1, 2})
+        benchmark::RegisterBenchmark(
+            (std::string("BuildGrid/") + vol + "/threads:" + std::to_string(threads)).c_str(),
+            BM_BuildGrid, threads)
+            ->Unit(benchmark::kMillisecond)
+            ->UseRealTime();
+    for (Engine engine : {Engine::FastSimd, Engine::FastScalar, Engine::Reference})
         for (RenderMode mode : {RenderMode::Dvr, RenderMode::Mip})
             for (Projection proj : {Projection::Orthographic, Projection::Perspective})
-                for (int threads : {2}) {
+                for (int threads : {1, 2}) {
+                    // The reference is slow: two threads only.
+                    if (engine == Engine::Reference && threads == 1) continue;
                     std::string name = std::string("Render/") + EngineName(engine) + "/" +
                                        RenderModeName(mode) + "/" +
                                        (proj == Projection::Orthographic ? "ortho" : "persp") +
@@ -100,7 +153,7 @@ int main(int argc, char **argv) {
                                                  threads)
                         ->Unit(benchmark::kMillisecond)
                         ->UseRealTime()
-                        ->MinTime(1.0);
+                        ->MinTime(0.5);
                 }
     benchmark::Initialize(&argc, argv);
     benchmark::RunSpecifiedBenchmarks();

@@ -24,6 +24,9 @@ struct MarchSettings {
     Box clip{glm::vec3(0.0f), glm::vec3(1.0f)};
     // Fog / depth attenuation intensity ([C], spec section 1); 0 = off.
     float fog = 0.0f;
+    // Use the plain reference marcher (integrator.h) instead of the fast one
+    // (fast_march.h); both give the same image, the reference only more slowly.
+    bool reference = false;
 };
 
 }  // namespace fluoray

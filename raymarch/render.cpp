@@ -1,6 +1,7 @@
 #include "raymarch/render.h"
 
 #include "core/parallel.h"
+#include "raymarch/fast_march.h"
 
 namespace fluoray {
 
@@ -25,6 +26,9 @@ void RenderTile(const MarchContext &ctx, ROI tile, ChannelImage *out) {
 
 ChannelImage RenderChannel(const Volume &volume, const TransferFunction &tf,
                            const MarchSettings &settings, const Camera &camera) {
+    // The one dispatch point between the fast marcher and the reference below.
+    if (!settings.reference && FastMarchSupports(volume, tf, settings))
+        return RenderChannelFast(volume, tf, settings, camera);
     MarchSettings s = settings;
     MarchContext ctx = CommitMarch(volume, tf, s, camera);
     ChannelImage out(camera.width, camera.height, settings.mode != RenderMode::Dvr);

@@ -1,0 +1,89 @@
+#include "raymarch/empty_space.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <type_traits>
+
+#include "core/parallel.h"
+#include "raymarch/sampler.h"
+
+namespace fluoray {
+
+namespace {
+
+template <typename T>
+void BuildTyped(const Volume &volume, MacrocellGrid *grid) {
+    const VoxelGrid<T> g(volume);
+    const int B = kMacrocellSize;
+    const glm::ivec3 n = volume.size, cells = grid->cells;
+    // One work item per row of cells along x: it reads the (B + 1)² voxel rows that the
+    // row of cells covers, so every voxel is read about (1 + 1/B)² times.
+    ParallelFor(int64_t(cells.y) * cells.z, [&](int64_t item) {
+        int cy = int(item % cells.y), cz = int(item / cells.y);
+        int y0 = cy * B, y1 = std::min(y0 + B, n.y - 1);
+        int z0 = cz * B, z1 = std::min(z0 + B, n.z - 1);
+        std::vector<T> lo(size_t(cells.x), std::numeric_limits<T>::max());
+        std::vector<T> hi(size_t(cells.x), std::numeric_limits<T>::lowest());
+        for (int z = z0; z <= z1; ++z)
+            for (int y = y0; y <= y1; ++y) {
+                const T *row = g.data + g.strideY * size_t(y) + g.strideZ * size_t(z);
+                for (int cx = 0; cx < cells.x; ++cx) {
+                    int x0 = cx * B, x1 = std::min(x0 + B, n.x - 1);
+                    T a = lo[cx], b = hi[cx];
+                    for (int x = x0; x <= x1; ++x) a = std::min(a, row[x]), b = std::max(b, row[x]);
+                    if constexpr (std::is_floating_point_v<T>) {
+                        // std::min ignores NaN; a NaN voxel must keep its cell (see below).
+                        for (int x = x0; x <= x1; ++x)
+                            if (row[x] != row[x]) a = row[x];
+                    }
+                    lo[cx] = a, hi[cx] = b;
+                }
+            }
+        for (int cx = 0; cx < cells.x; ++cx)
+            grid->range[grid->Index(cx, cy, cz)] = glm::vec2(float(lo[cx]), float(hi[cx]));
+    });
+}
+
+}  // namespace
+
+MacrocellGrid BuildMacrocellGrid(const Volume &volume) {
+    MacrocellGrid grid;
+    grid.volumeSize = volume.size;
+    grid.cells = {MacrocellCount(volume.size.x), MacrocellCount(volume.size.y),
+                  MacrocellCount(volume.size.z)};
+    grid.range.assign(size_t(grid.cells.x) * grid.cells.y * grid.cells.z, glm::vec2(0.0f));
+    if (volume.VoxelCount() == 0) return grid;
+    switch (volume.type) {
+        case VoxelType::U8:
+            BuildTyped<uint8_t>(volume, &grid);
+            break;
+        case VoxelType::U16:
+            BuildTyped<uint16_t>(volume, &grid);
+            break;
+        case VoxelType::F32:
+            BuildTyped<float>(volume, &grid);
+            break;
+    }
+    return grid;
+}
+
+std::vector<float> ClassifyMacrocells(const MacrocellGrid &grid,
+                                      const TransferFunctionConstants &tf) {
+    std::vector<float> vMax(grid.range.size());
+    for (size_t i = 0; i < grid.range.size(); ++i) {
+        // Widen by 8 ulps of the larger magnitude: three lerps round by at most a few.
+        float lo = grid.range[i].x, hi = grid.range[i].y;
+        float margin = 8.0f * 1.1920929e-7f * std::max(std::fabs(lo), std::fabs(hi)) + 1e-30f;
+        float va = ScaledValue(tf, lo - margin), vb = ScaledValue(tf, hi + margin);
+        float vLo = std::min(va, vb), vHi = std::max(va, vb);
+        // NaN voxels (f32) make the range NaN: keep such cells, the reference samples them.
+        if (!(vLo == vLo) || !(vHi == vHi))
+            vMax[i] = kInfinity;
+        else
+            vMax[i] = AllRejected(tf, vLo, vHi) ? -kInfinity : vHi;
+    }
+    return vMax;
+}
+
+}  // namespace fluoray

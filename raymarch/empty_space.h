@@ -1,0 +1,66 @@
+// Empty-space skipping for the fast marcher: a macrocell grid of raw min/max values,
+// built once per volume, and its classification against a transfer function, per frame.
+//
+// Conventions, stated once:
+// - Cell c on an axis of n voxels owns the sample positions whose base voxel (the i of
+//   ClampAxis in raymarch/sampler.h, after clamping to the grid) lies in [c·B, (c+1)·B).
+//   Its range covers voxels [c·B, min((c+1)·B, n − 1)]: the one-voxel apron on the high
+//   side is the reach of trilinear and nearest interpolation, so every sample a cell owns
+//   is an interpolation of values inside its range.
+// - In index space the first cell extends to −∞ and the last to +∞ (clamping sends every
+//   position beyond the grid to the edge voxels).
+// - A cell's bound is vMax: the largest scaled value v (spec section 1 step 1) any of its
+//   samples can have, or −∞ when no value in the range can pass the thresholds (step 2).
+//   "Can" is conservative: the range is widened by a few float ulps, because a float
+//   lerp of equal values may round one ulp above them.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "core/volume.h"
+#include "raymarch/transfer_function_eval.h"
+
+namespace fluoray {
+
+constexpr int kMacrocellSize = 8;  // B; 8³ measured faster than 16³ on the race scene
+
+struct MacrocellGrid {
+    glm::ivec3 volumeSize{0};
+    glm::ivec3 cells{0};
+    std::vector<glm::vec2> range;  // raw (min, max) per cell, x fastest
+
+    size_t Index(int cx, int cy, int cz) const {
+        return size_t(cx) + size_t(cells.x) * (size_t(cy) + size_t(cells.y) * size_t(cz));
+    }
+    size_t Bytes() const { return range.size() * sizeof(glm::vec2); }
+};
+
+// Cells on an axis of n voxels: every base voxel i in [0, max(n − 2, 0)] has one.
+inline int MacrocellCount(int n) {
+    return (n > 1 ? n - 2 : 0) / kMacrocellSize + 1;
+}
+
+// One streaming pass over the voxels, parallel over rows of cells.
+MacrocellGrid BuildMacrocellGrid(const Volume &volume);
+
+// The scaled value v = s·x (or 1 − s·x inverted) of a raw value, with the exact float
+// operations of the reference marcher, so it is monotone in the raw value in the same way.
+inline float ScaledValue(const TransferFunctionConstants &tf, float raw) {
+    float x = raw * tf.normScale + tf.normBias;
+    return tf.invert ? 1.0f - tf.s * x : tf.s * x;
+}
+
+// True when no v in [vLo, vHi] passes the thresholds (step 2 of spec section 1).
+inline bool AllRejected(const TransferFunctionConstants &tf, float vLo, float vHi) {
+    return vHi < tf.lo - tf.w || (tf.hi < 1.0f && vLo > tf.hi + tf.w);
+}
+
+// vMax per cell for this transfer function (see the conventions above). Cheap: one pass
+// over the cells, a few operations each.
+std::vector<float> ClassifyMacrocells(const MacrocellGrid &grid,
+                                      const TransferFunctionConstants &tf);
+
+}  // namespace fluoray

@@ -1,0 +1,307 @@
+// The fast marcher against the reference: the same image in every mode the reference
+// has, for every voxel type, interpolation and projection, with and without the SIMD
+// kernel; and the pieces it is made of (the macrocell grid, the sample-run kernels).
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "core/parallel.h"
+#include "core/phantom.h"
+#include "raymarch/empty_space.h"
+#include "raymarch/fast_march.h"
+#include "raymarch/render.h"
+#include "raymarch/simd_sample.h"
+
+using namespace fluoray;
+
+namespace {
+
+// A phantom channel converted to the requested voxel type (u16 values scaled to u8,
+// f32 kept as the raw u16 values so the f32 normalisation is exercised too).
+Volume TestVolume(VoxelType type, glm::ivec3 size = {37, 30, 21}, int channel = 1) {
+    PhantomSettings ps;
+    ps.size = size;
+    ps.spacing = {0.5, 0.5, 1.2};
+    ps.channels = channel + 1;
+    ps.nuclei = 4, ps.filaments = 8, ps.spots = 40;
+    Dataset ds = MakePhantom(ps);
+    const Volume &src = ds.volumes[channel];
+    if (type == VoxelType::U16) return src;
+    Volume v(size, type, src.spacing);
+    for (int z = 0; z < size.z; ++z)
+        for (int y = 0; y < size.y; ++y)
+            for (int x = 0; x < size.x; ++x) {
+                float value = src.Value(x, y, z);
+                v.SetValue(x, y, z,
+                           type == VoxelType::U8 ? std::floor(value / 4095.0f * 255.0f)
+                                                 : value * 0.37f - 20.0f);
+            }
+    v.ComputeRange();
+    v.rangeMin = v.dataMin, v.rangeMax = v.dataMax;
+    return v;
+}
+
+Camera TestCamera(const Volume &v, Projection projection, double azimuth = 30.0) {
+    CameraSettings cs;
+    cs.angles = {azimuth, 20.0, 5.0};
+    cs.projection = projection;
+    cs.zoom = 1.3;
+    return OrbitCamera(v.WorldBounds(), cs, 41, 33);
+}
+
+// Largest absolute difference over every output of the march; infinities must match.
+float MaxDifference(const ChannelImage &a, const ChannelImage &b) {
+    auto diff = [](const std::vector<float> &x, const std::vector<float> &y) {
+        if (x.size() != y.size()) return kInfinity;
+        float d = 0.0f;
+        for (size_t i = 0; i < x.size(); ++i) {
+            if (std::isinf(x[i]) || std::isinf(y[i])) {
+                if (x[i] != y[i]) return kInfinity;
+                continue;
+            }
+            d = std::max(d, std::fabs(x[i] - y[i]));
+        }
+        return d;
+    };
+    return std::max({diff(a.image.rgba, b.image.rgba), diff(a.image.depth, b.image.depth),
+                     diff(a.maxValue, b.maxValue), diff(a.attribute, b.attribute),
+                     diff(a.surfaceDepth, b.surfaceDepth)});
+}
+
+bool BitIdentical(const ChannelImage &a, const ChannelImage &b) {
+    auto same = [](const std::vector<float> &x, const std::vector<float> &y) {
+        return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * 4) == 0;
+    };
+    return same(a.image.rgba, b.image.rgba) && same(a.image.depth, b.image.depth) &&
+           same(a.maxValue, b.maxValue) && same(a.attribute, b.attribute) &&
+           same(a.surfaceDepth, b.surfaceDepth);
+}
+
+struct Scene {
+    std::string name;
+    TransferFunction tf;
+    MarchSettings ms;
+};
+
+// The modes and features of the reference, one scene each.
+std::vector<Scene> Scenes() {
+    std::vector<Scene> s;
+    auto add = [&](std::string name, auto edit) {
+        Scene sc{name, TransferFunction{}, MarchSettings{}};
+        sc.tf.low = 0.12f;  // transparent background: cells to skip
+        edit(sc.tf, sc.ms);
+        s.push_back(sc);
+    };
+    add("dvr", [](TransferFunction &, MarchSettings &) {});
+    add("dvr-rate1", [](TransferFunction &tf, MarchSettings &) { tf.sampleRate = 1.0f; });
+    add("dvr-noskip", [](TransferFunction &tf, MarchSettings &) { tf.low = 0.0f; });
+    add("dvr-soft-high", [](TransferFunction &tf, MarchSettings &) {
+        tf.softness = 0.05f, tf.high = 0.4f, tf.gamma3d = 1.6f;
+    });
+    add("dvr-invert",
+        [](TransferFunction &tf, MarchSettings &) { tf.invert = true, tf.low = 0.8f; });
+    add("dvr-shading-boundary", [](TransferFunction &tf, MarchSettings &ms) {
+        tf.shading = true, tf.boundary = 0.05f, tf.lowShading = 0.6f;
+        ms.surfaceDepth = true;
+    });
+    add("dvr-fog-clip-transparent", [](TransferFunction &tf, MarchSettings &ms) {
+        ms.fog = 0.7f, tf.transparent = true, tf.offset = 0.6f;
+        ms.clip = Box{glm::vec3(0.1f, 0.2f, 0.0f), glm::vec3(0.9f, 0.7f, 0.8f)};
+    });
+    add("dvr-no-early-stop", [](TransferFunction &tf, MarchSettings &ms) {
+        tf.alpha = 1.0f, ms.earlyTermination = 2.0f;
+    });
+    add("dvr-solid", [](TransferFunction &tf, MarchSettings &) { tf.alphaEnabled = false; });
+    add("mip", [](TransferFunction &, MarchSettings &ms) { ms.mode = RenderMode::Mip; });
+    add("mip-surface-gamma", [](TransferFunction &tf, MarchSettings &ms) {
+        ms.mode = RenderMode::Mip, ms.surfaceDepth = true, tf.gamma3d = 1.5f;
+    });
+    add("mip-invert-transparent", [](TransferFunction &tf, MarchSettings &ms) {
+        ms.mode = RenderMode::Mip, tf.invert = true, tf.transparent = true;
+    });
+    for (ColormapSource src : {ColormapSource::Intensity, ColormapSource::X, ColormapSource::Y,
+                               ColormapSource::Z, ColormapSource::Gradient})
+        add(std::string("cmip-") + ColormapSourceName(src),
+            [src](TransferFunction &, MarchSettings &ms) {
+                ms.mode = RenderMode::Cmip, ms.colormapSource = src;
+                ms.colormapLow = 0.1f, ms.colormapHigh = 0.8f;
+            });
+    return s;
+}
+
+}  // namespace
+
+TEST(FastMarch, SameImageAsReferenceInEveryMode) {
+    // Every scene × voxel type × interpolation × projection × kernel. The fast marcher
+    // samples the reference's grid with the reference's float operations, so the
+    // outputs are bit-identical; the bound (1e-5 per component) is checked too,
+    // to report the size of any difference.
+    for (VoxelType type : {VoxelType::U8, VoxelType::U16, VoxelType::F32}) {
+        Volume vol = TestVolume(type);
+        MacrocellGrid grid = BuildMacrocellGrid(vol);
+        for (const Scene &sc : Scenes())
+            for (Interpolation interp : {Interpolation::Linear, Interpolation::Nearest})
+                for (Projection proj : {Projection::Orthographic, Projection::Perspective}) {
+                    MarchSettings ms = sc.ms;
+                    ms.interpolation = interp;
+                    Camera cam = TestCamera(vol, proj);
+                    ms.reference = true;
+                    ChannelImage ref = RenderChannel(vol, sc.tf, ms, cam);
+                    ms.reference = false;
+                    for (bool simd : {false, true}) {
+                        FastMarchOptions fo;
+                        fo.simd = simd;
+                        fo.grid = simd ? &grid : nullptr;
+                        ChannelImage fast = RenderChannelFast(vol, sc.tf, ms, cam, fo);
+                        std::string what = sc.name + " " + VoxelTypeName(type) + " " +
+                                           InterpolationName(interp) +
+                                           (proj == Projection::Perspective ? " persp" : " ortho") +
+                                           (simd ? " simd" : " scalar");
+                        EXPECT_LE(MaxDifference(ref, fast), 1e-5f) << what;
+                        EXPECT_TRUE(BitIdentical(ref, fast)) << what;
+                    }
+                }
+    }
+}
+
+TEST(FastMarch, RenderChannelDispatchesToTheFastPath) {
+    // RenderChannel's default is the fast marcher; its image is the reference's.
+    Volume vol = TestVolume(VoxelType::U16);
+    TransferFunction tf;
+    tf.low = 0.1f;
+    MarchSettings ms;
+    Camera cam = TestCamera(vol, Projection::Perspective, 150.0);
+    ChannelImage a = RenderChannel(vol, tf, ms, cam);
+    ChannelImage b = RenderChannelFast(vol, tf, ms, cam);
+    ms.reference = true;
+    ChannelImage c = RenderChannel(vol, tf, ms, cam);
+    EXPECT_TRUE(BitIdentical(a, b));
+    EXPECT_TRUE(BitIdentical(a, c));
+    EXPECT_GT(a.image.Pixel(20, 16).a, 0.0f);  // the scene is not empty
+}
+
+TEST(FastMarch, BitIdenticalForAnyThreadCount) {
+    Volume vol = TestVolume(VoxelType::U16, {48, 40, 24});
+    TransferFunction tf;
+    tf.low = 0.1f, tf.shading = true;
+    Camera cam = TestCamera(vol, Projection::Perspective);
+    for (RenderMode mode : {RenderMode::Dvr, RenderMode::Mip}) {
+        MarchSettings ms;
+        ms.mode = mode;
+        SetThreadCount(1);
+        ChannelImage a = RenderChannelFast(vol, tf, ms, cam);
+        SetThreadCount(2);
+        ChannelImage b = RenderChannelFast(vol, tf, ms, cam);
+        SetThreadCount(0);
+        EXPECT_TRUE(BitIdentical(a, b)) << RenderModeName(mode);
+    }
+}
+
+TEST(FastMarch, SkipsAreExactOnASparseVolume) {
+    // One bright voxel in an empty volume, looked at along rays that just graze it and
+    // along axis-aligned rays that run exactly on cell faces (x = 8, 16 in index space).
+    Volume vol({33, 33, 33}, VoxelType::U8);
+    vol.SetValue(16, 16, 16, 255);
+    vol.SetValue(8, 24, 8, 200);
+    vol.ComputeRange();
+    TransferFunction tf;
+    tf.low = 0.01f;
+    for (RenderMode mode : {RenderMode::Dvr, RenderMode::Mip})
+        for (double az : {0.0, 45.0, 90.0, 200.0}) {
+            CameraSettings cs;
+            cs.angles = {az, az == 45.0 ? 30.0 : 0.0, 0.0};
+            Camera cam = OrbitCamera(vol.WorldBounds(), cs, 66, 66);
+            MarchSettings ms;
+            ms.mode = mode;
+            ms.interpolation = Interpolation::Linear;
+            ChannelImage fast = RenderChannelFast(vol, tf, ms, cam);
+            ms.reference = true;
+            ChannelImage ref = RenderChannel(vol, tf, ms, cam);
+            EXPECT_TRUE(BitIdentical(ref, fast)) << RenderModeName(mode) << " az " << az;
+            float maxA = 0.0f;
+            for (size_t i = 3; i < fast.image.rgba.size(); i += 4)
+                maxA = std::max(maxA, fast.image.rgba[i]);
+            EXPECT_GT(maxA, 0.0f);  // the bright voxels were found, not skipped
+        }
+}
+
+TEST(MacrocellGrid, RangesIncludeTheHighApron) {
+    // 17 voxels per axis → base voxels 0…15 → cells [0, 8) and [8, 16), two per axis.
+    // Cell 0 covers voxels 0…8 (its apron is voxel 8), cell 1 covers 8…16.
+    Volume vol({17, 17, 17}, VoxelType::U16);
+    vol.SetValue(8, 3, 3, 1000);
+    vol.SetValue(16, 16, 16, 7);
+    vol.ComputeRange();
+    MacrocellGrid g = BuildMacrocellGrid(vol);
+    ASSERT_EQ(g.cells, glm::ivec3(2));
+    EXPECT_EQ(g.range[g.Index(0, 0, 0)], glm::vec2(0.0f, 1000.0f));  // via the apron
+    EXPECT_EQ(g.range[g.Index(1, 0, 0)], glm::vec2(0.0f, 1000.0f));
+    EXPECT_EQ(g.range[g.Index(0, 1, 0)], glm::vec2(0.0f, 0.0f));
+    EXPECT_EQ(g.range[g.Index(1, 1, 1)], glm::vec2(0.0f, 7.0f));
+    EXPECT_EQ(MacrocellCount(1), 1);
+    EXPECT_EQ(MacrocellCount(9), 1);   // base voxels 0…7
+    EXPECT_EQ(MacrocellCount(10), 2);  // base voxel 8 starts the second cell
+}
+
+TEST(MacrocellGrid, ClassificationFollowsTheThresholds) {
+    // u8: x = raw/255, s = 1, so v = raw/255. Threshold lo = 0.5 with width w = 0.1
+    // rejects v < 0.4: a cell of raw [0, 100] (v ≤ 0.392) is empty, [0, 103] is not
+    // (v = 0.404). hi = 0.2 (w = 0.1) rejects v > 0.3 too: [200, 250] is empty.
+    Volume vol({3, 3, 3}, VoxelType::U8);
+    vol.ComputeRange();
+    MacrocellGrid g = BuildMacrocellGrid(vol);
+    TransferFunction tf;
+    tf.low = 0.5f, tf.softness = 0.1f;
+    auto classify = [&](glm::vec2 range, const TransferFunction &f) {
+        g.range[0] = range;
+        return ClassifyMacrocells(g, CommitTransferFunction(f, vol, 1.0f))[0];
+    };
+    EXPECT_EQ(classify({0, 100}, tf), -kInfinity);
+    EXPECT_NEAR(classify({0, 103}, tf), 103.0f / 255.0f, 1e-5);
+    TransferFunction band = tf;
+    band.low = 0.0f, band.high = 0.2f;
+    EXPECT_EQ(classify({200, 250}, band), -kInfinity);
+    EXPECT_GT(classify({20, 250}, band), 0.9f);
+    // Inverted: v = 1 − x; raw [200, 255] gives v ≤ 0.216 < 0.4: empty.
+    TransferFunction inv = tf;
+    inv.invert = true;
+    EXPECT_EQ(classify({200, 255}, inv), -kInfinity);
+    EXPECT_NEAR(classify({100, 255}, inv), 1.0f - 100.0f / 255.0f, 1e-5);
+}
+
+TEST(SampleRun, SimdKernelEqualsScalarKernel) {
+    // Random rays through (and past the edges of) small volumes of each type: the
+    // Highway kernel returns the scalar loop's values bit for bit, and their range.
+    for (VoxelType type : {VoxelType::U8, VoxelType::U16, VoxelType::F32}) {
+        Volume vol = TestVolume(type, {19, 13, 11});
+        VoxelView view;
+        view.data = vol.bytes.data();
+        view.type = type;
+        view.size = vol.size;
+        view.bytes = vol.bytes.size();
+        view.normScale = 1.0f / 4095.0f, view.normBias = 0.01f;
+        ASSERT_TRUE(SimdSampleSupports(view));
+        for (Interpolation interp : {Interpolation::Linear, Interpolation::Nearest})
+            for (int k = 0; k < 200; ++k) {
+                view.interpolation = interp;
+                SampleRun run;
+                run.oIndex = glm::vec3(HashUniform(9, k, 0) * 30 - 5, HashUniform(9, k, 1) * 24 - 5,
+                                       HashUniform(9, k, 2) * 20 - 5);
+                run.dIndex = glm::normalize(glm::vec3(HashUniform(9, k, 3) - 0.5f,
+                                                      HashUniform(9, k, 4) - 0.5f,
+                                                      HashUniform(9, k, 5) - 0.5f));
+                run.t0 = HashUniform(9, k, 6) * 3.0f;
+                run.dt = 0.3f + HashUniform(9, k, 7);
+                run.j0 = int(HashUniform(9, k, 8) * 5);
+                run.count = 1 + k % kMaxSampleRun;
+                float a[kMaxSampleRun], b[kMaxSampleRun];
+                glm::vec2 ra = SampleRunScalar(view, run, a);
+                glm::vec2 rb = SampleRunSimd(view, run, b);
+                ASSERT_EQ(std::memcmp(a, b, sizeof(float) * run.count), 0)
+                    << VoxelTypeName(type) << " " << InterpolationName(interp) << " ray " << k;
+                ASSERT_EQ(ra, rb);
+            }
+    }
+}
