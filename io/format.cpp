@@ -14,6 +14,8 @@
 #include "io/nd2.h"
 #include "io/lsm.h"
 #include "io/nrrd.h"
+#include "io/oib.h"
+#include "io/oif.h"
 #include "io/ome_tiff.h"
 #include "io/series.h"
 #include "io/tiff.h"
@@ -44,6 +46,8 @@ const FormatReader kReaders[] = {
     {"nrrd", ReadNrrd},
     {"czi", ReadCzi},
     {"nd2", ReadNd2},
+    {"oib", ReadOib},
+    {"oif", ReadOif},
 };
 
 struct Magic {
