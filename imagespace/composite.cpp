@@ -37,14 +37,15 @@ Image Value(const char *name, const Image &a, const Image &b, F f) {
 
 }  // namespace
 
+// Lambdas, not function pointers, so the per-pixel operation is inlined.
 bool Add(Image &dst, const Image &a, const Image &b, ROI roi) {
-    return Binary(dst, a, b, roi, AddPixel);
+    return Binary(dst, a, b, roi, [](glm::vec4 x, glm::vec4 y) { return AddPixel(x, y); });
 }
 bool Over(Image &dst, const Image &front, const Image &back, ROI roi) {
-    return Binary(dst, front, back, roi, OverPixel);
+    return Binary(dst, front, back, roi, [](glm::vec4 x, glm::vec4 y) { return OverPixel(x, y); });
 }
 bool Max(Image &dst, const Image &a, const Image &b, ROI roi) {
-    return Binary(dst, a, b, roi, MaxPixel);
+    return Binary(dst, a, b, roi, [](glm::vec4 x, glm::vec4 y) { return MaxPixel(x, y); });
 }
 
 Image Add(const Image &a, const Image &b) {

@@ -4,6 +4,10 @@
 #include <cmath>
 #include <cstdint>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "core/error.h"
 #include "imagespace/image_op.h"
 
@@ -35,15 +39,17 @@ struct ShadowField {
 
 // The term density·w_a·q_nb·w_dist of one tap, in float, in this order of products.
 // w_a = (a < −0.3 ? 1 : max(0.7 − a, 0)) is written as clamp(0.7 − a, 0, 1), which is the
-// same float for every a: a < −0.3f gives 0.7f − a ≥ 0.7f + 0.3f = 1 (rounding is monotone),
-// and branch-free code keeps the dense walk free of mispredictions.
-inline float Term(float density, float dirX, float dirY, float wDist, const Source &s) {
-    const float a = dirX * s.nx + dirY * s.ny;
-    const float wa = std::min(std::max(0.7f - a, 0.0f), 1.0f);
-    return ((density * wa) * s.q) * wDist;
+// same float for every a: a < −0.3f gives 0.7f − a ≥ 0.7f + 0.3f = 1 (rounding is monotone).
+// Branch-free, in the form the vectoriser turns into maxps/minps.
+inline float Term(float density, float dirX, float dirY, float wDist, float q, float nx, float ny) {
+    const float a = dirX * nx + dirY * ny;
+    float wa = 0.7f - a;
+    wa = wa > 0.0f ? wa : 0.0f;
+    wa = wa < 1.0f ? wa : 1.0f;
+    return ((density * wa) * q) * wDist;
 }
 inline float Term(float density, const Tap &t, const Source &s) {
-    return Term(density, t.dirX, t.dirY, t.wDist, s);
+    return Term(density, t.dirX, t.dirY, t.wDist, s.q, s.nx, s.ny);
 }
 
 inline float Shade(double sum, float darkness) {
@@ -166,7 +172,9 @@ bool Shadow(std::vector<float> &shade, const ChannelImage &src, const ShadowPara
     // THE DATA: the sources in a zero-padded grid (so taps need no bounds checks), and per
     // column the rows holding a source (q > 0), with prefix counts: count[y·W + x] is the
     // number of sources in column x above row y.
-    const int pw = w + kSide, ph = h + kSide;
+    // The right margin has room for the eight-lane walk's last group reading past x = W − 1.
+    constexpr int kLanes = 8;
+    const int pw = w + kSide + kLanes, ph = h + kSide;
     ws.sources.assign(size_t(pw) * ph, Source{});
     const Source *padded = ws.sources.data();
     ComputeSources(src, ws.depth, ws.sources.data() + kRadius + size_t(pw) * kRadius, size_t(pw));
@@ -210,14 +218,67 @@ bool Shadow(std::vector<float> &shade, const ChannelImage &src, const ShadowPara
     // THE SCHEDULE: rows in parallel; along a row the window's source count N slides by
     // one column per pixel. Few sources: visit just them (cost ~50 + N). Many: visit taps
     // nearest first until Σ ≥ 1, which in a dense edge region comes after a few rings.
-    constexpr int kSparseLimit = 400;
+    // Measured (bench/imagespace_bench.cpp, dome frame 1024², every covered pixel dense,
+    // process CPU time on the shared 2-core VM): one pixel at a time, 2.1 ns per tap, 480 ms;
+    // eight SSE2 lanes 190 ms. The sparse limit (48) was picked from 48/150/400 on the
+    // dome and plate frames (differences of a few per cent).
+    constexpr int kSparseLimit = 48;
+    constexpr size_t kChunk = 64;
+    // The sources again as three planes for the eight-lane walk.
+    ws.q.resize(ws.sources.size());
+    ws.nx.resize(ws.sources.size());
+    ws.ny.resize(ws.sources.size());
+    for (size_t i = 0; i < ws.sources.size(); ++i) {
+        ws.q[i] = ws.sources[i].q;
+        ws.nx[i] = ws.sources[i].nx;
+        ws.ny[i] = ws.sources[i].ny;
+    }
     const float density = f.density, darkness = params.darkness;
+    // chunk[l] += the terms of taps [k0, k1) for the eight pixels whose planes start at q,
+    // nx, ny. The SSE2 form does Term's float operations lane by lane (maxps/minps return
+    // the same float as Term's comparisons, zeros included), so both forms are identical.
+    auto ChunkSum = [&](float *chunk, size_t k0, size_t k1, const float *q, const float *nx,
+                        const float *ny) {
+#if defined(__SSE2__)
+        __m128 acc0 = _mm_setzero_ps(), acc1 = _mm_setzero_ps();
+        const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f), c07 = _mm_set1_ps(0.7f),
+                     dens = _mm_set1_ps(density);
+        for (size_t k = k0; k < k1; ++k) {
+            const int64_t o = nearOffset[k];
+            const __m128 dx = _mm_set1_ps(nearDirX[k]), dy = _mm_set1_ps(nearDirY[k]),
+                         wd = _mm_set1_ps(nearDist[k]);
+            for (int half = 0; half < 2; ++half) {
+                const int64_t oo = o + 4 * half;
+                const __m128 a = _mm_add_ps(_mm_mul_ps(dx, _mm_loadu_ps(nx + oo)),
+                                            _mm_mul_ps(dy, _mm_loadu_ps(ny + oo)));
+                __m128 wa = _mm_sub_ps(c07, a);
+                wa = _mm_min_ps(_mm_max_ps(wa, zero), one);
+                const __m128 t =
+                    _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(dens, wa), _mm_loadu_ps(q + oo)), wd);
+                if (half == 0)
+                    acc0 = _mm_add_ps(acc0, t);
+                else
+                    acc1 = _mm_add_ps(acc1, t);
+            }
+        }
+        _mm_storeu_ps(chunk, acc0);
+        _mm_storeu_ps(chunk + 4, acc1);
+#else
+        for (size_t k = k0; k < k1; ++k) {
+            const int64_t o = nearOffset[k];
+            for (int l = 0; l < kLanes; ++l)
+                chunk[l] += Term(density, nearDirX[k], nearDirY[k], nearDist[k], q[o + l],
+                                 nx[o + l], ny[o + l]);
+        }
+#endif
+    };
     imagespace::ParallelRows(ROI{0, w, 0, h}, [&](int y) {
         const int y0 = std::max(y - kRadius, 0), y1 = std::min(y + kRadius, h);
         const uint32_t *c0 = &count[size_t(y0) * w], *c1 = &count[size_t(y1) * w];
         auto columnCount = [&](int sx) -> int {
             return (sx < 0 || sx >= w) ? 0 : int(c1[sx] - c0[sx]);
         };
+        std::vector<uint8_t> dense(size_t(w), 0);
         int n = 0;  // sources in columns [x − 25, x + 25) and rows [y0, y1)
         for (int sx = -kRadius; sx < kRadius; ++sx) n += columnCount(sx);
         for (int x = 0; x < w; ++x) {
@@ -239,15 +300,43 @@ bool Shadow(std::vector<float> &shade, const ChannelImage &src, const ShadowPara
                     }
                 }
             } else {
-                const Source *centre = &at(x, y);
-                for (size_t k = 0; k < nearOffset.size(); ++k) {
-                    const Source &s = centre[nearOffset[k]];
-                    if (s.q == 0.0f) continue;
-                    sum += double(Term(density, nearDirX[k], nearDirY[k], nearDist[k], s));
-                    if (sum >= 1.0) break;  // the rest are ≥ 0: clamp(Σ, 0, 1) = 1 already
-                }
+                dense[size_t(x)] = 1;  // done below, eight pixels at a time
+                continue;
             }
             shade[p] = Shade(sum, darkness);
+        }
+
+        // The dense walk, eight neighbouring pixels at once so every tap reads eight
+        // consecutive sources (the loop over lanes vectorises). Taps go nearest first in
+        // chunks of kChunk; each chunk is summed in float, then added to the lane's double
+        // total, and the walk stops once every dense lane has Σ ≥ 1 (terms are ≥ 0, so the
+        // clamped Σ is then exact). A float sum of 64 non-negative terms is within 63·2^−24
+        // ≈ 3.8e-6 of its exact value relative to the sum, so the shade stays within
+        // 3.8e-6·darkness (plus the double total's negligible rounding) of the literal's.
+        const float *qRow = ws.q.data() + size_t(kRadius) + size_t(pw) * size_t(y + kRadius);
+        const float *nxRow = ws.nx.data() + (qRow - ws.q.data());
+        const float *nyRow = ws.ny.data() + (qRow - ws.q.data());
+        for (int x0 = 0; x0 < w; x0 += kLanes) {
+            bool any = false;
+            for (int l = 0; l < kLanes && x0 + l < w; ++l) any |= dense[size_t(x0 + l)] != 0;
+            if (!any) continue;
+            double total[kLanes] = {};
+            size_t k = 0;
+            while (k < nearOffset.size()) {
+                float chunk[kLanes] = {};
+                const size_t end = std::min(k + kChunk, nearOffset.size());
+                ChunkSum(chunk, k, end, qRow + x0, nxRow + x0, nyRow + x0);
+                k = end;
+                bool done = true;
+                for (int l = 0; l < kLanes; ++l) {
+                    total[l] += double(chunk[l]);
+                    done &= total[l] >= 1.0 || x0 + l >= w || !dense[size_t(x0 + l)];
+                }
+                if (done) break;
+            }
+            for (int l = 0; l < kLanes && x0 + l < w; ++l)
+                if (dense[size_t(x0 + l)])
+                    shade[size_t(x0 + l) + size_t(w) * y] = Shade(total[l], darkness);
         }
     });
     return true;

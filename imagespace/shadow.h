@@ -61,6 +61,7 @@ struct ShadowWorkspace {
     std::vector<ShadowSource> sources;  // zero-padded by the window radius on each side
     std::vector<uint32_t> count;        // per-column prefix counts of sources
     std::vector<int> rows;              // per column, the rows holding a source
+    std::vector<float> q, nx, ny;       // the padded sources as planes
 };
 
 // Window depth of eye depth z (see above).
@@ -69,11 +70,15 @@ float WindowDepth(float z, float depthNear, float depthFar, bool orthographic);
 // The literal filter: all 2,499 taps for every pixel. The specification in code; slow.
 bool ShadowLiteral(std::vector<float> &shade, const ChannelImage &src, const ShadowParams &params);
 
-// The same result without visiting every tap: each pixel counts the sources (q > 0) in its
-// window from per-column prefix counts; with few sources it visits only those, in the
-// literal's order (so Σ is bit-identical); with many it visits taps nearest first and stops
-// once Σ ≥ 1 (every term is ≥ 0, so the clamped Σ is already exact). Matches ShadowLiteral
-// within float rounding of the double sum (well under 1e-5), for any thread count.
+// The same result, cheaper: each pixel counts the sources (q > 0) in its window from
+// per-column prefix counts. With few sources (≤ 48) it visits only those, in the literal's
+// order, summing in double like the literal (bit-identical Σ). With many, eight neighbouring
+// pixels walk the taps together (SSE2 when available), nearest first, in chunks of 64 taps
+// summed in float and added to a double total, stopping once all eight have Σ ≥ 1 (every
+// term is ≥ 0, so the clamped Σ is then exact). A float sum of 64 non-negative terms is
+// within 63·2^−24 ≈ 3.8e-6 of exact relative to the sum, so the shade is within
+// 3.8e-6·darkness of ShadowLiteral's: under the 1e-5 the tests require. Deterministic for
+// any thread count (each pixel's work and order depend only on the data).
 bool Shadow(std::vector<float> &shade, const ChannelImage &src, const ShadowParams &params,
             ShadowWorkspace *workspace = nullptr);
 

@@ -1,0 +1,225 @@
+// Benchmarks of the image-space module on RGBA float frames of 1024² and 2048².
+// The synthetic frame is what a march of a confocal stack hands over: opaque-ish domes
+// (cells) of smooth depth over an empty background (alpha 0, depth +∞), so the shadow
+// filter meets both dense edge regions (dome slopes) and empty ones.
+//   fluoray: build-img/imagespace_bench --benchmark_min_time=0.2
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <random>
+
+#include "core/parallel.h"
+#include "imagespace/colormap_mip.h"
+#include "imagespace/composite.h"
+#include "imagespace/shading_overlay.h"
+#include "imagespace/shadow.h"
+#include "imagespace/tone_map.h"
+
+namespace fluoray {
+namespace {
+
+// Domes of radius 20–80 px (scaled with the frame) at depths 20–80 in [0, 100].
+ChannelImage Frame(int size, uint32_t seed) {
+    ChannelImage c(size, size, true);
+    c.depthNear = 0.0f;
+    c.depthFar = 100.0f;
+    c.orthographic = true;
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> uni(0.0f, 1.0f);
+    const float scale = float(size) / 1024.0f;
+    for (int k = 0; k < 60; ++k) {
+        const float cx = size * uni(rng), cy = size * uni(rng);
+        const float r = scale * (20.0f + 60.0f * uni(rng)), zc = 20.0f + 60.0f * uni(rng);
+        const float u = uni(rng), bright = 0.3f + 0.7f * uni(rng);
+        const int x0 = std::max(0, int(cx - r)), x1 = std::min(size, int(cx + r) + 1);
+        const int y0 = std::max(0, int(cy - r)), y1 = std::min(size, int(cy + r) + 1);
+        for (int y = y0; y < y1; ++y)
+            for (int x = x0; x < x1; ++x) {
+                const float d2 = ((x - cx) * (x - cx) + (y - cy) * (y - cy)) / (r * r);
+                if (d2 >= 1.0f) continue;
+                const size_t p = size_t(x) + size_t(size) * y;
+                const float h = std::sqrt(1.0f - d2);
+                const float z = zc - 10.0f * h;
+                if (z >= c.image.depth[p]) continue;
+                const float a = 0.3f + 0.7f * h;
+                c.image.depth[p] = z;
+                for (int ch = 0; ch < 3; ++ch) c.image.rgba[p * 4 + ch] = bright * a * a;
+                c.image.rgba[p * 4 + 3] = a;
+                c.maxValue[p] = bright * h;
+                c.attribute[p] = u;
+            }
+    }
+    c.surfaceDepth = c.image.depth;
+    return c;
+}
+
+const ChannelImage &CachedFrame(int size) {
+    static ChannelImage f1024 = Frame(1024, 1), f2048 = Frame(2048, 1);
+    static ChannelImage f256 = Frame(256, 1);
+    return size == 1024 ? f1024 : (size == 2048 ? f2048 : f256);
+}
+
+void BM_ToneMapEqualize(benchmark::State &state) {
+    const Image &img = CachedFrame(int(state.range(0))).image;
+    ToneParams params(1.0f, 1.135f, 0.5f);
+    Image out;
+    for (auto _ : state) {
+        ToneMap(out, img, params);
+        benchmark::DoNotOptimize(out.rgba.data());
+    }
+}
+BENCHMARK(BM_ToneMapEqualize)
+    ->Arg(1024)
+    ->Arg(2048)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+void BM_ToneMapEqualizeGamma(benchmark::State &state) {
+    const Image &img = CachedFrame(int(state.range(0))).image;
+    ToneParams params(1.0f / 1.4f, 1.135f, 0.5f);
+    Image out;
+    for (auto _ : state) {
+        ToneMap(out, img, params);
+        benchmark::DoNotOptimize(out.rgba.data());
+    }
+}
+BENCHMARK(BM_ToneMapEqualizeGamma)
+    ->Arg(1024)
+    ->Arg(2048)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+void BM_ToneMapReference(benchmark::State &state) {
+    const Image &img = CachedFrame(int(state.range(0))).image;
+    ToneParams params(1.0f, 1.135f, 0.5f);
+    Image out;
+    for (auto _ : state) {
+        ToneMapReference(out, img, params);
+        benchmark::DoNotOptimize(out.rgba.data());
+    }
+}
+BENCHMARK(BM_ToneMapReference)
+    ->Arg(1024)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+void BM_Shadow(benchmark::State &state) {
+    const ChannelImage &c = CachedFrame(int(state.range(0)));
+    std::vector<float> shade;
+    ShadowWorkspace ws;
+    for (auto _ : state) {
+        Shadow(shade, c, ShadowParams(), &ws);
+        benchmark::DoNotOptimize(shade.data());
+    }
+}
+BENCHMARK(BM_Shadow)->Arg(256)->Arg(1024)->Arg(2048)->MeasureProcessCPUTime()->UseRealTime()->Unit(
+    benchmark::kMillisecond);
+
+// Flat plates instead of domes: q > 0 only along the plates' rims (the sparse case).
+void BM_ShadowPlates(benchmark::State &state) {
+    const int size = int(state.range(0));
+    ChannelImage c = Frame(size, 1);
+    for (float &z : c.image.depth)
+        if (z < kInfinity) z = std::floor(z / 10.0f) * 10.0f;
+    c.surfaceDepth = c.image.depth;
+    std::vector<float> shade;
+    ShadowWorkspace ws;
+    for (auto _ : state) {
+        Shadow(shade, c, ShadowParams(), &ws);
+        benchmark::DoNotOptimize(shade.data());
+    }
+}
+BENCHMARK(BM_ShadowPlates)
+    ->Arg(1024)
+    ->Arg(2048)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+void BM_ShadowLiteral(benchmark::State &state) {
+    const ChannelImage &c = CachedFrame(int(state.range(0)));
+    std::vector<float> shade;
+    for (auto _ : state) {
+        ShadowLiteral(shade, c, ShadowParams());
+        benchmark::DoNotOptimize(shade.data());
+    }
+}
+BENCHMARK(BM_ShadowLiteral)
+    ->Arg(256)
+    ->Iterations(1)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+void BM_ColormapMip(benchmark::State &state) {
+    const ChannelImage &c = CachedFrame(int(state.range(0)));
+    Image out;
+    for (auto _ : state) {
+        ColormapMip(out, c, ColormapMipParams());
+        benchmark::DoNotOptimize(out.rgba.data());
+    }
+}
+BENCHMARK(BM_ColormapMip)
+    ->Arg(1024)
+    ->Arg(2048)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+void BM_Over(benchmark::State &state) {
+    const Image &a = CachedFrame(int(state.range(0))).image;
+    Image b = a, out;
+    for (auto _ : state) {
+        Over(out, a, b);
+        benchmark::DoNotOptimize(out.rgba.data());
+    }
+}
+BENCHMARK(BM_Over)->Arg(1024)->Arg(2048)->MeasureProcessCPUTime()->UseRealTime()->Unit(
+    benchmark::kMillisecond);
+
+void BM_Add(benchmark::State &state) {
+    const Image &a = CachedFrame(int(state.range(0))).image;
+    Image b = a, out;
+    for (auto _ : state) {
+        Add(out, a, b);
+        benchmark::DoNotOptimize(out.rgba.data());
+    }
+}
+BENCHMARK(BM_Add)->Arg(1024)->Arg(2048)->MeasureProcessCPUTime()->UseRealTime()->Unit(
+    benchmark::kMillisecond);
+
+// The whole 2D stack of one frame with two channels: channel 1 a colour-mapped MIP with
+// the shading overlay, channel 2 DVR with the shadow overlay; each tone-mapped with
+// equalization; composited (add, the default composite mode); the view pass.
+void BM_Stack(benchmark::State &state) {
+    const int size = int(state.range(0));
+    const ChannelImage &mipChannel = CachedFrame(size);
+    static ChannelImage dvr = Frame(1024, 2);
+    const ChannelImage &dvrChannel = size == 1024 ? dvr : mipChannel;
+    const Image &shadedWhite = dvrChannel.image;
+    ToneParams tone(1.0f, 1.0f, 0.4f), view(1.0f, 1.135f, 0.0f);
+    Image mip, a, b, sum, out;
+    std::vector<float> shade;
+    ShadowWorkspace ws;
+    for (auto _ : state) {
+        ColormapMip(mip, mipChannel, ColormapMipParams());
+        ShadingOverlay(mip, mip, shadedWhite);
+        ToneMap(a, mip, tone);
+        Shadow(shade, dvrChannel, ShadowParams(), &ws);
+        ApplyShade(b, dvrChannel.image, shade);
+        ToneMap(b, b, tone);
+        Add(sum, a, b);
+        ViewPass(out, sum, view, glm::vec3(0.0f));
+        benchmark::DoNotOptimize(out.rgba.data());
+    }
+}
+BENCHMARK(BM_Stack)->Arg(1024)->MeasureProcessCPUTime()->UseRealTime()->Unit(
+    benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace fluoray
+
+BENCHMARK_MAIN();
