@@ -27,6 +27,9 @@ add_compile_options(-Wall -Wextra
   -ffp-contract=off)
 
 if(FLUORAY_SANITIZE)
+  # -O1 keeps the sanitized Debug suite quick enough for CI (ray marching at -O0 is ~10x
+  # slower); asserts stay on and frames stay walkable.
+  string(APPEND CMAKE_CXX_FLAGS_DEBUG " -O1")
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
