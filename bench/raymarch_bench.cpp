@@ -8,12 +8,14 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <string>
 
 #include <benchmark/benchmark.h>
 
 #include "bench/bench_volume.h"
+#include "bench/fluoray_race.cpp"  // the race modes (one .cpp per bench program)
 #include "core/parallel.h"
 #include "raymarch/fast_march.h"
 #include "raymarch/render.h"
@@ -124,15 +126,67 @@ void BM_BuildGrid(benchmark::State &state, int threads) {
     SetThreadCount(0);
 }
 
+// The machine's limits, for bench/README.md: a STREAM-like read of 256 MB (sum of u16,
+// the voxel type of the race) and triad over floats, on the given thread count.
+void BM_StreamRead(benchmark::State &state, int threads) {
+    SetThreadCount(threads);
+    const size_t n = size_t(128) << 20;  // 128 Mi u16 = 256 MB, far beyond the caches
+    std::vector<uint16_t> a(n, 1);
+    const int64_t chunks = 256;
+    std::vector<uint64_t> sums(chunks);
+    for (auto _ : state) {
+        ParallelFor(chunks, [&](int64_t c) {
+            uint64_t s = 0;
+            for (size_t i = size_t(c) * (n / chunks); i < size_t(c + 1) * (n / chunks); ++i)
+                s += a[i];
+            sums[c] = s;
+        });
+        benchmark::DoNotOptimize(sums.data());
+    }
+    state.counters["GB_per_s"] = benchmark::Counter(double(state.iterations()) * double(n) * 2e-9,
+                                                    benchmark::Counter::kIsRate);
+    SetThreadCount(0);
+}
+
+void BM_StreamTriad(benchmark::State &state, int threads) {
+    SetThreadCount(threads);
+    const size_t n = size_t(32) << 20;  // 3 arrays × 128 MB
+    std::vector<float> a(n, 1.0f), b(n, 2.0f), c(n, 0.0f);
+    const int64_t chunks = 256;
+    for (auto _ : state) {
+        ParallelFor(chunks, [&](int64_t k) {
+            for (size_t i = size_t(k) * (n / chunks); i < size_t(k + 1) * (n / chunks); ++i)
+                c[i] = a[i] + 3.0f * b[i];
+        });
+        benchmark::DoNotOptimize(c.data());
+    }
+    state.counters["GB_per_s"] = benchmark::Counter(double(state.iterations()) * double(n) * 12e-9,
+                                                    benchmark::Counter::kIsRate);
+    SetThreadCount(0);
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
+    if (argc >= 2 && std::strncmp(argv[1], "--race-", 7) == 0) return RaceMain(argc, argv);
     if (const char *s = std::getenv("FLUORAY_BENCH_SIZE"))
         std::sscanf(s, "%dx%dx%d", &gVolumeSize.x, &gVolumeSize.y, &gVolumeSize.z);
     if (const char *s = std::getenv("FLUORAY_BENCH_IMAGE")) gImage = std::atoi(s);
     char vol[64];
     std::snprintf(vol, sizeof vol, "vol:%dx%dx%d_u16/image:%dx%d", gVolumeSize.x, gVolumeSize.y,
                   gVolumeSize.z, gImage, gImage);
+    for (int threads : {1, 2}) {
+        benchmark::RegisterBenchmark(
+            ("Machine/StreamRead_u16/threads:" + std::to_string(threads)).c_str(), BM_StreamRead,
+            threads)
+            ->Unit(benchmark::kMillisecond)
+            ->UseRealTime();
+        benchmark::RegisterBenchmark(
+            ("Machine/StreamTriad_f32/threads:" + std::to_string(threads)).c_str(), BM_StreamTriad,
+            threads)
+            ->Unit(benchmark::kMillisecond)
+            ->UseRealTime();
+    }
     for (int threads : {1, 2})
         benchmark::RegisterBenchmark(
             (std::string("BuildGrid/") + vol + "/threads:" + std::to_string(threads)).c_str(),

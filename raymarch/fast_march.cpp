@@ -18,6 +18,10 @@ struct FastContext {
     MarchContext march;
     const MacrocellGrid *grid = nullptr;
     std::vector<float> cellVMax;  // ClassifyMacrocells
+    // DVR: one bit per cell, set where vMax > −∞ (8 KB for the race volume: it stays in
+    // L1 while the gathers stream the volume through; the float array did not).
+    std::vector<uint64_t> liveBits;
+    bool dvr = false;
     glm::ivec3 lastCell{0};
     VoxelView view;
     bool simd = true;
@@ -115,6 +119,12 @@ inline glm::vec2 ScaledRange(const TransferFunctionConstants &tf, glm::vec2 xRan
 // consecutive other cells form a run of at most kMaxSampleRun samples whose x values the
 // kernel computes; consume(j0, count, x, xRange) composites them and returns false to
 // stop the ray.
+// True when every sample the cell owns has v ≤ skipBelow (DVR: none passes step 2).
+inline bool Skippable(const FastContext &fc, size_t cell, float skipBelow) {
+    if (fc.dvr) return !((fc.liveBits[cell >> 6] >> (cell & 63)) & 1u);
+    return fc.cellVMax[cell] <= skipBelow;
+}
+
 template <typename SkipBelow, typename Consume>
 void MarchRuns(const FastContext &fc, const RaySetup &r, TileStats *st, SkipBelow &&skipBelow,
                Consume &&consume) {
@@ -123,7 +133,7 @@ void MarchRuns(const FastContext &fc, const RaySetup &r, TileStats *st, SkipBelo
     while (j < r.samples) {
         int jEnd;
         size_t cell = CellAt(fc, r, j, &jEnd, st);
-        if (fc.cellVMax[cell] <= skipBelow()) {
+        if (Skippable(fc, cell, skipBelow())) {
             j = jEnd + 1;
             continue;
         }
@@ -132,7 +142,7 @@ void MarchRuns(const FastContext &fc, const RaySetup &r, TileStats *st, SkipBelo
         while (k < r.samples && k - j < kMaxSampleRun) {
             int kEnd;
             size_t next = CellAt(fc, r, k, &kEnd, st);
-            if (fc.cellVMax[next] <= skipBelow()) break;
+            if (Skippable(fc, next, skipBelow())) break;
             k = kEnd + 1;
         }
         k = std::min({k, r.samples, j + kMaxSampleRun});
@@ -346,6 +356,10 @@ ChannelImage RenderChannelFast(const Volume &volume, const TransferFunction &tf,
         fc.grid = options.grid;
     }
     fc.cellVMax = ClassifyMacrocells(*fc.grid, fc.march.tf);
+    fc.dvr = settings.mode == RenderMode::Dvr;
+    fc.liveBits.assign((fc.cellVMax.size() + 63) / 64, 0);
+    for (size_t i = 0; i < fc.cellVMax.size(); ++i)
+        if (fc.cellVMax[i] > -kInfinity) fc.liveBits[i >> 6] |= uint64_t(1) << (i & 63);
     fc.lastCell = fc.grid->cells - 1;
     fc.view.data = volume.bytes.data();
     fc.view.type = volume.type;
