@@ -15,7 +15,7 @@ void AddDemoCommand(CLI::App &app) {
     opt->azimuth = 25.0;
     opt->elevation = 20.0;
     opt->perspective = 30.0;
-    opt->zoom = 0.9;
+    opt->zoom = 0.75;
     CLI::App *cmd = app.add_subcommand(
         "demo",
         "Render the built-in confocal-like phantom: nuclei, filaments and spots in three "
