@@ -104,6 +104,10 @@ inline void PutRaw(Bytes *b, T v) {
     b->insert(b->end(), tmp, tmp + sizeof(T));
 }
 
+inline bool FileExistsForTest(const std::string &path) {
+    return std::filesystem::exists(path);
+}
+
 // The data folder, or "" (then the caller skips).
 inline std::string DataDir() {
 #ifdef FLUORAY_DATA_DIR
