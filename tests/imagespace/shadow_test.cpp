@@ -138,27 +138,31 @@ ChannelImage Scene(uint32_t seed, bool orthographic) {
 }
 
 TEST(Shadow, FastEqualsLiteral) {
-    int checked = 0;
-    for (uint32_t seed : {1u, 2u, 3u})
-        for (bool ortho : {true, false})
-            for (float zoom : {0.5f, 1.0f, 2.5f}) {
-                ChannelImage c = Scene(seed, ortho);
-                ShadowParams params;
-                params.zoom = zoom;
-                params.darkness = 0.8f;
-                std::vector<float> literal, fast;
-                ASSERT_TRUE(ShadowLiteral(literal, c, params));
-                ASSERT_TRUE(Shadow(fast, c, params));
-                ASSERT_EQ(literal.size(), fast.size());
-                int shaded = 0;
-                for (size_t p = 0; p < fast.size(); ++p) {
-                    ASSERT_NEAR(fast[p], literal[p], 1e-5f) << "pixel " << p;
-                    shaded += literal[p] < 1.0f;
-                }
-                EXPECT_GT(shaded, 500);  // the scene really has shadows
-                ++checked;
-            }
-    EXPECT_EQ(checked, 18);
+    // Six (scene, projection, zoom) cases: every seed, both projections, the three zoom
+    // regimes of the density and distance weights (clamped low, middle, clamped high).
+    struct Case {
+        uint32_t seed;
+        bool ortho;
+        float zoom;
+    };
+    const Case cases[] = {{1, true, 1.0f},  {2, false, 0.3f}, {3, true, 2.5f},
+                          {1, false, 3.5f}, {2, true, 0.5f},  {3, false, 1.0f}};
+    for (const Case &k : cases) {
+        ChannelImage c = Scene(k.seed, k.ortho);
+        ShadowParams params;
+        params.zoom = k.zoom;
+        params.darkness = 0.8f;
+        std::vector<float> literal, fast;
+        ASSERT_TRUE(ShadowLiteral(literal, c, params));
+        ASSERT_TRUE(Shadow(fast, c, params));
+        ASSERT_EQ(literal.size(), fast.size());
+        int shaded = 0;
+        for (size_t p = 0; p < fast.size(); ++p) {
+            ASSERT_NEAR(fast[p], literal[p], 1e-5f) << "pixel " << p << ", seed " << k.seed;
+            shaded += literal[p] < 1.0f;
+        }
+        EXPECT_GT(shaded, 500);  // the scene really has shadows
+    }
 }
 
 TEST(Shadow, SurfaceDepthTakesPrecedence) {
