@@ -104,7 +104,24 @@ std::string DetectFormat(const std::string &path) {
     return "";
 }
 
-Dataset ReadDataset(const std::string &path, const ReadOptions &options) {
+void ApplySpacingDefaults(Dataset &ds) {
+    DatasetInfo &info = ds.info;
+    if (info.spacingFromFile) return;
+    std::string calibrated;
+    for (const auto &[k, v] : info.extra)
+        if (k == "calibrated") calibrated = v;
+    const glm::dvec3 spec(1.0, 1.0, 3.0);
+    glm::dvec3 s = info.spacing;
+    if (calibrated.find("xy") == std::string::npos) s.x = spec.x, s.y = spec.y;
+    if (calibrated.find('z') == std::string::npos) s.z = spec.z;
+    info.spacing = s;
+    for (Volume &v : ds.volumes) v.spacing = s;
+    info.extra.push_back({"spacing", "axes the file does not calibrate take FluoRender's "
+                                     "default (1, 1, 3)"});
+}
+
+namespace {
+Dataset ReadDatasetAsStored(const std::string &path, const ReadOptions &options) {
     {
         std::ifstream in(path, std::ios::binary);
         if (!in) throw FileError(path, "cannot open: " + std::string(std::strerror(errno)));
@@ -120,6 +137,13 @@ Dataset ReadDataset(const std::string &path, const ReadOptions &options) {
     for (const FormatReader &r : kReaders)
         if (format == r.format) return r.read(path, options);
     throw FileError(path, "unsupported format \"" + format + "\" (no reader for it yet)");
+}
+}  // namespace
+
+Dataset ReadDataset(const std::string &path, const ReadOptions &options) {
+    Dataset ds = ReadDatasetAsStored(path, options);
+    if (options.defaultSpacing) ApplySpacingDefaults(ds);
+    return ds;
 }
 
 }  // namespace fluoray

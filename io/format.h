@@ -14,11 +14,18 @@ struct ReadOptions {
     // f32 data: map [rangeMin, rangeMax] to x in [0, 1]; when equal, the data's range.
     float rangeMin = 0.0f, rangeMax = 0.0f;
     int scene = 0;  // multi-scene files (CZI): which scene to read
+    // Axes the file does not calibrate take the spec's default spacing (1, 1, 3), as
+    // FluoRender does (spec section 1, "Defaults"). Off: they stay as the reader left them.
+    bool defaultSpacing = true;
 };
 
 // The format name used by ReadDataset for this file ("tiff", "nrrd", "czi", ...), decided
 // from the file's magic bytes first and its extension second; "" when unknown.
 std::string DetectFormat(const std::string &path);
+
+// Gives the axes a dataset's file does not calibrate (DatasetInfo::spacingFromFile false;
+// extra "calibrated" naming the axes that are) the spec's default spacing (1, 1, 3).
+void ApplySpacingDefaults(Dataset &dataset);
 
 // Reads every channel and time point of a file into memory.
 Dataset ReadDataset(const std::string &path, const ReadOptions &options = {});
