@@ -63,6 +63,9 @@ void BM_ToneMapEqualize(benchmark::State &state) {
     const Image &img = CachedFrame(int(state.range(0))).image;
     ToneParams params(1.0f, 1.135f, 0.5f);
     Image out;
+    // Warm-up: first-touch page faults of the outputs (~6 us per 4 KiB page on the
+    // development VM) are not part of the operation.
+    ToneMap(out, img, params);
     for (auto _ : state) {
         ToneMap(out, img, params);
         benchmark::DoNotOptimize(out.rgba.data());
@@ -79,6 +82,9 @@ void BM_ToneMapEqualizeGamma(benchmark::State &state) {
     const Image &img = CachedFrame(int(state.range(0))).image;
     ToneParams params(1.0f / 1.4f, 1.135f, 0.5f);
     Image out;
+    // Warm-up: first-touch page faults of the outputs (~6 us per 4 KiB page on the
+    // development VM) are not part of the operation.
+    ToneMap(out, img, params);
     for (auto _ : state) {
         ToneMap(out, img, params);
         benchmark::DoNotOptimize(out.rgba.data());
@@ -95,6 +101,9 @@ void BM_ToneMapReference(benchmark::State &state) {
     const Image &img = CachedFrame(int(state.range(0))).image;
     ToneParams params(1.0f, 1.135f, 0.5f);
     Image out;
+    // Warm-up: first-touch page faults of the outputs (~6 us per 4 KiB page on the
+    // development VM) are not part of the operation.
+    ToneMapReference(out, img, params);
     for (auto _ : state) {
         ToneMapReference(out, img, params);
         benchmark::DoNotOptimize(out.rgba.data());
@@ -110,6 +119,9 @@ void BM_Shadow(benchmark::State &state) {
     const ChannelImage &c = CachedFrame(int(state.range(0)));
     std::vector<float> shade;
     ShadowWorkspace ws;
+    // Warm-up: first-touch page faults of the outputs (~6 us per 4 KiB page on the
+    // development VM) are not part of the operation.
+    Shadow(shade, c, ShadowParams(), &ws);
     for (auto _ : state) {
         Shadow(shade, c, ShadowParams(), &ws);
         benchmark::DoNotOptimize(shade.data());
@@ -127,6 +139,9 @@ void BM_ShadowPlates(benchmark::State &state) {
     c.surfaceDepth = c.image.depth;
     std::vector<float> shade;
     ShadowWorkspace ws;
+    // Warm-up: first-touch page faults of the outputs (~6 us per 4 KiB page on the
+    // development VM) are not part of the operation.
+    Shadow(shade, c, ShadowParams(), &ws);
     for (auto _ : state) {
         Shadow(shade, c, ShadowParams(), &ws);
         benchmark::DoNotOptimize(shade.data());
@@ -142,6 +157,9 @@ BENCHMARK(BM_ShadowPlates)
 void BM_ShadowLiteral(benchmark::State &state) {
     const ChannelImage &c = CachedFrame(int(state.range(0)));
     std::vector<float> shade;
+    // Warm-up: first-touch page faults of the outputs (~6 us per 4 KiB page on the
+    // development VM) are not part of the operation.
+    ShadowLiteral(shade, c, ShadowParams());
     for (auto _ : state) {
         ShadowLiteral(shade, c, ShadowParams());
         benchmark::DoNotOptimize(shade.data());
@@ -157,6 +175,9 @@ BENCHMARK(BM_ShadowLiteral)
 void BM_ColormapMip(benchmark::State &state) {
     const ChannelImage &c = CachedFrame(int(state.range(0)));
     Image out;
+    // Warm-up: first-touch page faults of the outputs (~6 us per 4 KiB page on the
+    // development VM) are not part of the operation.
+    ColormapMip(out, c, ColormapMipParams());
     for (auto _ : state) {
         ColormapMip(out, c, ColormapMipParams());
         benchmark::DoNotOptimize(out.rgba.data());
@@ -172,6 +193,9 @@ BENCHMARK(BM_ColormapMip)
 void BM_Over(benchmark::State &state) {
     const Image &a = CachedFrame(int(state.range(0))).image;
     Image b = a, out;
+    // Warm-up: first-touch page faults of the outputs (~6 us per 4 KiB page on the
+    // development VM) are not part of the operation.
+    Over(out, a, b);
     for (auto _ : state) {
         Over(out, a, b);
         benchmark::DoNotOptimize(out.rgba.data());
@@ -183,6 +207,9 @@ BENCHMARK(BM_Over)->Arg(1024)->Arg(2048)->MeasureProcessCPUTime()->UseRealTime()
 void BM_Add(benchmark::State &state) {
     const Image &a = CachedFrame(int(state.range(0))).image;
     Image b = a, out;
+    // Warm-up: first-touch page faults of the outputs (~6 us per 4 KiB page on the
+    // development VM) are not part of the operation.
+    Add(out, a, b);
     for (auto _ : state) {
         Add(out, a, b);
         benchmark::DoNotOptimize(out.rgba.data());
@@ -194,6 +221,7 @@ BENCHMARK(BM_Add)->Arg(1024)->Arg(2048)->MeasureProcessCPUTime()->UseRealTime()-
 // The whole 2D stack of one frame with two channels: channel 1 a colour-mapped MIP with
 // the shading overlay, channel 2 DVR with the shadow overlay; each tone-mapped with
 // equalization; composited (add, the default composite mode); the view pass.
+// Second argument: 1 with the shadow filter, 0 without (the shadow dominates).
 void BM_Stack(benchmark::State &state) {
     const int size = int(state.range(0));
     const ChannelImage &mipChannel = CachedFrame(size);
@@ -204,11 +232,23 @@ void BM_Stack(benchmark::State &state) {
     Image mip, a, b, sum, out;
     std::vector<float> shade;
     ShadowWorkspace ws;
+    // Warm-up: first-touch page faults of the outputs (~6 us per 4 KiB page on the
+    // development VM) are not part of the operation.
+    ColormapMip(mip, mipChannel, ColormapMipParams());
+    ShadingOverlay(mip, mip, shadedWhite);
+    ToneMap(a, mip, tone);
+    const bool withShadow = state.range(1) != 0;
+    shade.assign(dvrChannel.image.PixelCount(), 1.0f);
+    if (withShadow) Shadow(shade, dvrChannel, ShadowParams(), &ws);
+    ApplyShade(b, dvrChannel.image, shade);
+    ToneMap(b, b, tone);
+    Add(sum, a, b);
+    ViewPass(out, sum, view, glm::vec3(0.0f));
     for (auto _ : state) {
         ColormapMip(mip, mipChannel, ColormapMipParams());
         ShadingOverlay(mip, mip, shadedWhite);
         ToneMap(a, mip, tone);
-        Shadow(shade, dvrChannel, ShadowParams(), &ws);
+        if (withShadow) Shadow(shade, dvrChannel, ShadowParams(), &ws);
         ApplyShade(b, dvrChannel.image, shade);
         ToneMap(b, b, tone);
         Add(sum, a, b);
@@ -216,7 +256,7 @@ void BM_Stack(benchmark::State &state) {
         benchmark::DoNotOptimize(out.rgba.data());
     }
 }
-BENCHMARK(BM_Stack)->Arg(1024)->MeasureProcessCPUTime()->UseRealTime()->Unit(
+BENCHMARK(BM_Stack)->Args({1024, 1})->Args({1024, 0})->MeasureProcessCPUTime()->UseRealTime()->Unit(
     benchmark::kMillisecond);
 
 }  // namespace
