@@ -233,7 +233,9 @@ Mesh ParseObj(const std::string &text, const std::string &name, const std::strin
     bool anyNormals = false;
 
     auto startGroup = [&](std::string groupName) {
-        if (!mesh.groups.empty() && mesh.groups.back().triangleCount == 0) mesh.groups.pop_back();
+        // A group that received no face yet (g then o, say) is replaced.
+        if (!mesh.groups.empty() && mesh.groups.back().firstTriangle == mesh.triangles.size())
+            mesh.groups.pop_back();
         mesh.groups.push_back(MeshGroup{std::move(groupName), uint32_t(mesh.triangles.size()), 0});
     };
     static const char *const kIgnored[] = {

@@ -1,0 +1,182 @@
+// Cost of meshes in a frame (spec section 9): the DVR benchmark frame of
+// bench/raymarch_bench.cpp (512×512×128 u16 phantom, 1024×1024, azimuth 30°, elevation
+// 20°) with and without a 1-million-triangle mesh (a UV sphere of 500 stacks × 1000
+// slices, scaled to an ellipsoid of 200×200×50 voxels about the volume centre), and its
+// parts: the BVH build and the Embree tracing of every pixel ray alone.
+// Frames with meshes run the reference integrator (raymarch/surface_render.h); the rows
+// give the reference and the fast marcher without meshes for comparison.
+//
+//   build-bench/mesh_bench --benchmark_min_time=1
+//   FLUORAY_BENCH_SIZE=256x256x64 FLUORAY_BENCH_IMAGE=512 build-bench/mesh_bench
+//
+// Tool mode (the docs picture, docs/meshes.md): an isosurface of a blurred channel,
+//   mesh_bench --isosurface IN CHANNEL SIGMA_VOXELS LEVEL_FRACTION OUT.obj
+// level = LEVEL_FRACTION × the blurred channel's maximum.
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
+
+#include <benchmark/benchmark.h>
+
+#include "bench/bench_volume.h"
+#include "bench/isosurface.h"
+#include "core/parallel.h"
+#include "io/format.h"
+#include "io/obj.h"
+#include "raymarch/embree_scene.h"
+#include "raymarch/render.h"
+#include "raymarch/surface_render.h"
+
+using namespace fluoray;
+
+namespace {
+
+glm::ivec3 gVolumeSize{512, 512, 128};
+int gImage = 1024;
+std::unique_ptr<Volume> gVolume;
+std::unique_ptr<Mesh> gMesh;
+std::unique_ptr<EmbreeScene> gScene;
+
+const Volume &BenchVolume() {
+    if (!gVolume) gVolume = std::make_unique<Volume>(MakeBenchVolume(gVolumeSize));
+    return *gVolume;
+}
+
+const Mesh &BenchMesh() {
+    if (!gMesh) {
+        gMesh = std::make_unique<Mesh>(UnitSphere(501, 1000));  // 1,000,000 triangles
+        glm::dvec3 size = glm::dvec3(gVolumeSize);
+        gMesh->transform.scale =
+            glm::dvec3(size.x * 200.0 / 512.0, size.y * 200.0 / 512.0, size.z * 50.0 / 128.0);
+        gMesh->transform.translate = 0.5 * size;
+        gMesh->look.alpha = 0.5f;
+        gMesh->look.color = {1.0f, 0.4f, 0.2f};
+    }
+    return *gMesh;
+}
+
+const EmbreeScene &BenchScene() {
+    if (!gScene) gScene = std::make_unique<EmbreeScene>(std::vector<Mesh>{BenchMesh()});
+    return *gScene;
+}
+
+enum class Frame { Reference, Fast, ReferenceWithMesh };
+
+void BM_Frame(benchmark::State &state, Frame frame, int threads) {
+    const Volume &vol = BenchVolume();
+    SetThreadCount(threads);
+    TransferFunction tf = BenchTransferFunction(RenderMode::Dvr);
+    MarchSettings ms = BenchMarchSettings(RenderMode::Dvr);
+    ms.reference = frame != Frame::Fast;
+    Camera cam = BenchCamera(vol, Projection::Orthographic, gImage, gImage);
+    const EmbreeScene *meshes = frame == Frame::ReferenceWithMesh ? &BenchScene() : nullptr;
+    double seconds = 0.0;
+    for (auto _ : state) {
+        auto start = std::chrono::steady_clock::now();
+        ChannelImage img = meshes ? RenderChannelWithSurfaces(vol, tf, ms, cam, {meshes, false})
+                                  : RenderChannel(vol, tf, ms, cam);
+        benchmark::DoNotOptimize(img.image.rgba.data());
+        seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    }
+    state.counters["ms_per_frame"] = seconds / double(state.iterations()) * 1e3;
+    state.counters["triangles"] = meshes ? double(meshes->TriangleCount()) : 0.0;
+    state.counters["peak_rss_MB"] = double(PeakRssBytes()) / (1024.0 * 1024.0);
+    SetThreadCount(0);
+}
+
+void BM_BuildBvh(benchmark::State &state, int threads) {
+    const Mesh &mesh = BenchMesh();
+    SetThreadCount(threads);  // Embree uses its own TBB arena; recorded for the row name
+    std::vector<Mesh> meshes{mesh};
+    for (auto _ : state) {
+        EmbreeScene scene(meshes);
+        benchmark::DoNotOptimize(&scene);
+    }
+    SetThreadCount(0);
+}
+
+// Every pixel ray of the frame traced through the mesh, hits collected and shaded.
+void BM_TraceFrame(benchmark::State &state, int threads) {
+    const Volume &vol = BenchVolume();
+    const EmbreeScene &scene = BenchScene();
+    SetThreadCount(threads);
+    Camera cam = BenchCamera(vol, Projection::Orthographic, gImage, gImage);
+    std::vector<size_t> hitsPerTile(size_t((gImage + kTileSize - 1) / kTileSize) *
+                                    ((gImage + kTileSize - 1) / kTileSize));
+    const int tilesX = (gImage + kTileSize - 1) / kTileSize;
+    for (auto _ : state) {
+        ParallelForTiles(gImage, gImage, kTileSize, [&](ROI tile) {
+            thread_local std::vector<SurfaceHits> hits;
+            TraceTile({&scene, false}, cam, tile, &hits);
+            size_t n = 0;
+            for (int i = 0; i < tile.Width() * tile.Height(); ++i) n += hits[i].hits.size();
+            hitsPerTile[size_t(tile.y0 / kTileSize) * tilesX + tile.x0 / kTileSize] = n;
+        });
+    }
+    size_t total = 0;
+    for (size_t n : hitsPerTile) total += n;
+    state.counters["Mhits_per_frame"] = double(total) * 1e-6;
+    SetThreadCount(0);
+}
+
+int IsosurfaceMain(int argc, char **argv) {
+    if (argc != 7) {
+        std::fprintf(stderr,
+                     "usage: mesh_bench --isosurface IN CHANNEL SIGMA LEVEL_FRACTION OUT.obj\n");
+        return 2;
+    }
+    Dataset ds = ReadDataset(argv[2]);
+    const Volume &v = ds.At(std::atoi(argv[3]), 0);
+    std::vector<float> f = BlurVolume(v, float(std::atof(argv[4])));
+    float mx = 0.0f;
+    for (float x : f) mx = std::max(mx, x);
+    Mesh m = Isosurface(f, v, float(std::atof(argv[5])) * mx);
+    WriteObj(argv[6], m);
+    std::printf("wrote %s: %zu triangles, %zu vertices (level %.1f of max %.1f)\n", argv[6],
+                m.triangles.size(), m.positions.size(), std::atof(argv[5]) * mx, mx);
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+    if (argc >= 2 && std::strcmp(argv[1], "--isosurface") == 0) {
+        try {
+            return IsosurfaceMain(argc, argv);
+        } catch (const std::exception &e) {
+            std::fprintf(stderr, "mesh_bench: %s\n", e.what());
+            return 1;
+        }
+    }
+    if (const char *s = std::getenv("FLUORAY_BENCH_SIZE"))
+        std::sscanf(s, "%dx%dx%d", &gVolumeSize.x, &gVolumeSize.y, &gVolumeSize.z);
+    if (const char *s = std::getenv("FLUORAY_BENCH_IMAGE")) gImage = std::atoi(s);
+    char vol[64];
+    std::snprintf(vol, sizeof vol, "vol:%dx%dx%d_u16/image:%dx%d", gVolumeSize.x, gVolumeSize.y,
+                  gVolumeSize.z, gImage, gImage);
+    const int threads = 2;
+    const std::string t = "/threads:" + std::to_string(threads);
+    benchmark::RegisterBenchmark(("Mesh/BuildBvh/triangles:1000000" + t).c_str(), BM_BuildBvh,
+                                 threads)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark((std::string("Mesh/TraceFrame/") + vol + t).c_str(), BM_TraceFrame,
+                                 threads)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    const std::pair<Frame, const char *> frames[] = {{Frame::Fast, "fast"},
+                                                     {Frame::Reference, "reference"},
+                                                     {Frame::ReferenceWithMesh, "reference+mesh"}};
+    for (auto [frame, name] : frames)
+        benchmark::RegisterBenchmark((std::string("Dvr/") + name + "/" + vol + t).c_str(), BM_Frame,
+                                     frame, threads)
+            ->Unit(benchmark::kMillisecond)
+            ->UseRealTime();
+    benchmark::Initialize(&argc, argv);
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+}
