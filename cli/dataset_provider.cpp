@@ -2,12 +2,19 @@
 
 #include "core/error.h"
 #include "io/format.h"
+#include "io/obj.h"
 
 namespace fluoray::cli {
 
 const Dataset &DatasetProvider::Load(const std::string &file) {
     auto it = datasets_.find(file);
     if (it == datasets_.end()) it = datasets_.emplace(file, ReadDataset(file)).first;
+    return it->second;
+}
+
+const Mesh &DatasetProvider::GetMesh(const std::string &file) {
+    auto it = meshes_.find(file);
+    if (it == meshes_.end()) it = meshes_.emplace(file, ReadMesh(file)).first;
     return it->second;
 }
 

@@ -17,9 +17,12 @@ class DatasetProvider : public VolumeProvider {
     // Registers a dataset made in memory (the demo's phantom) under a name.
     void Add(const std::string &name, Dataset dataset);
     const Volume &Get(const VolumeRef &ref, int frame) override;
+    // Reads (once) a mesh file with io/obj.h.
+    const Mesh &GetMesh(const std::string &file) override;
 
   private:
     std::map<std::string, Dataset> datasets_;
+    std::map<std::string, Mesh> meshes_;
     // Copies of volumes whose VolumeRef overrides the voxel size, by (file, channel, time).
     std::map<std::tuple<std::string, int, int>, Volume> respaced_;
 };

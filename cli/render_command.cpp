@@ -160,6 +160,7 @@ void AddRenderCommand(CLI::App &app) {
             const Dataset &ds = provider.Load(*input);
             scene = SceneFromOptions({*input}, {&ds}, *opt);
         }
+        for (const std::string &m : opt->meshes) scene.meshes.push_back(ParseMeshOption(m));
         RenderAndWrite(scene, provider, *opt);
     });
 }

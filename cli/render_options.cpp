@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include "core/error.h"
 
@@ -58,6 +59,10 @@ void AddRenderOptions(CLI::App *cmd, RenderOptions &o, bool withOutput) {
     cmd->add_flag("--shading-overlay", o.shadingOverlay,
                   "MIP modes: multiply by a shaded white render (hue unchanged)");
     cmd->add_option("--shadow", o.shadow, "Shadow overlay with this intensity, 0-1");
+    cmd->add_option("--mesh", o.meshes,
+                    "Mesh (OBJ, PLY, STL) shown with the volume, FILE[:r,g,b[,alpha]]; repeatable")
+        ->expected(1)
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
     cmd->add_option("--gamma", o.gamma, "2D gamma (UI units 0.1-4), G or R,G,B")->delimiter(',');
     cmd->add_option("--brightness", o.brightness,
                     "2D brightness B (the tone map's luminance), 0-2, B or R,G,B")
@@ -118,6 +123,37 @@ MarchSettings MakeMarchSettings(const RenderOptions &o) {
             throw Error("--colormap-range: LO and HI must differ");
     }
     return ms;
+}
+
+MeshLayer ParseMeshOption(const std::string &text) {
+    MeshLayer m;
+    m.file = text;
+    // FILE:r,g,b[,alpha]: the part after the last ':' when it is a list of numbers.
+    size_t colon = text.rfind(':');
+    if (colon != std::string::npos && colon + 1 < text.size() &&
+        text.find_first_not_of("0123456789.,+-eE", colon + 1) == std::string::npos) {
+        std::vector<float> v;
+        size_t b = colon + 1;
+        while (b <= text.size()) {
+            size_t e = text.find(',', b);
+            if (e == std::string::npos) e = text.size();
+            std::string part = text.substr(b, e - b);
+            char *end = nullptr;
+            float x = std::strtof(part.c_str(), &end);
+            if (part.empty() || *end != '\0' || !(x >= 0.0f && x <= 1.0f))
+                throw Error("--mesh " + text + ": \"" + part + "\" is not a number in 0 to 1");
+            v.push_back(x);
+            b = e + 1;
+        }
+        if (v.size() != 3 && v.size() != 4)
+            throw Error("--mesh " + text + ": give FILE:r,g,b or FILE:r,g,b,alpha");
+        m.file = text.substr(0, colon);
+        m.look.color = glm::vec3(v[0], v[1], v[2]);
+        m.look.fileMaterials = false;
+        if (v.size() == 4) m.look.alpha = v[3];
+    }
+    if (m.file.empty()) throw Error("--mesh: no file given");
+    return m;
 }
 
 void CheckTransferFunction(const TransferFunction &tf) {

@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 
 #include "core/camera.h"
+#include "core/scene.h"
 #include "core/transfer_function.h"
 #include "raymarch/march_settings.h"
 
@@ -43,6 +44,7 @@ struct RenderOptions {
     bool shadingOverlay = false;
     float shadow = -1.0f;                            // shadow intensity; < 0 = off
     std::vector<float> gamma, brightness, equalize;  // group tone, UI units; 1 or 3 values
+    std::vector<std::string> meshes;                 // --mesh FILE[:r,g,b[,alpha]], repeatable
 };
 
 // Registers the options on a subcommand. `withOutput`: adds -o/--output (required).
@@ -53,6 +55,9 @@ void ParseSize(const std::string &text, int *width, int *height);
 CameraSettings MakeCameraSettings(const RenderOptions &opt);
 MarchSettings MakeMarchSettings(const RenderOptions &opt);
 void CheckTransferFunction(const TransferFunction &tf);
+// --mesh FILE[:r,g,b[,alpha]] as a scene mesh layer (colour replaces the file's materials;
+// alpha defaults to FluoRender's 0.7).
+MeshLayer ParseMeshOption(const std::string &text);
 
 }  // namespace fluoray::cli
 
