@@ -29,6 +29,11 @@ CommandRun Fluoray(const std::string &args) {
     return r;
 }
 
+// The binary is built by the `fluoray` target, which this test program does not depend on.
+#define SKIP_WITHOUT_BINARY()                     \
+    if (!std::filesystem::exists(FLUORAY_BINARY)) \
+    GTEST_SKIP() << "fluoray binary not built yet (" << FLUORAY_BINARY << ")"
+
 std::filesystem::path TempDir() {
     auto dir = std::filesystem::temp_directory_path() /
                ("fluoray_tonemap_test_" + std::to_string(::getpid()));
@@ -37,6 +42,7 @@ std::filesystem::path TempDir() {
 }
 
 TEST(TonemapCommand, RejectsOutOfRangeFlagsNamingThem) {
+    SKIP_WITHOUT_BINARY();
     CommandRun r = Fluoray("tonemap in.exr -o out.exr --gamma 5");
     EXPECT_NE(r.status, 0);
     EXPECT_NE(r.output.find("--gamma"), std::string::npos) << r.output;
@@ -49,6 +55,7 @@ TEST(TonemapCommand, RejectsOutOfRangeFlagsNamingThem) {
 }
 
 TEST(TonemapCommand, BadFileIsNamed) {
+    SKIP_WITHOUT_BINARY();
     const auto dir = TempDir();
     const std::string missing = (dir / "missing.exr").string();
     CommandRun r = Fluoray("tonemap " + missing + " -o " + (dir / "o.exr").string());
@@ -61,6 +68,7 @@ TEST(TonemapCommand, BadFileIsNamed) {
 }
 
 TEST(TonemapCommand, HelpListsTheFlags) {
+    SKIP_WITHOUT_BINARY();
     CommandRun r = Fluoray("tonemap --help");
     EXPECT_EQ(r.status, 0);
     for (const char *flag : {"--gamma", "--luminance", "--equalize", "--output"})
