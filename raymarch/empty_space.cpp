@@ -86,4 +86,53 @@ std::vector<float> ClassifyMacrocells(const MacrocellGrid &grid,
     return vMax;
 }
 
+std::vector<uint8_t> EmptyDistance(const MacrocellGrid &grid, const std::vector<float> &vMax) {
+    const glm::ivec3 n = grid.cells;
+    const int K = kMaxEmptyDistance;
+    std::vector<uint8_t> d(vMax.size()), e(vMax.size());
+    for (size_t i = 0; i < vMax.size(); ++i) d[i] = vMax[i] > -kInfinity ? 0 : uint8_t(K);
+    // d ← min over |o| < K of max(|o|, d at the offset o along the axis).
+    auto pass = [&](const std::vector<uint8_t> &src, std::vector<uint8_t> &dst, int axis) {
+        const size_t stride = axis == 0 ? 1 : axis == 1 ? size_t(n.x) : size_t(n.x) * n.y;
+        const int len = n[axis];
+        for (int z = 0; z < n.z; ++z)
+            for (int y = 0; y < n.y; ++y)
+                for (int x = 0; x < n.x; ++x) {
+                    size_t i = grid.Index(x, y, z);
+                    int c = axis == 0 ? x : axis == 1 ? y : z;
+                    int best = src[i];
+                    for (int o = 1; o < std::min(best, K); ++o) {
+                        if (c - o >= 0)
+                            best = std::min(best, std::max(o, int(src[i - o * stride])));
+                        if (c + o < len)
+                            best = std::min(best, std::max(o, int(src[i + o * stride])));
+                    }
+                    dst[i] = uint8_t(best);
+                }
+    };
+    pass(d, e, 0);
+    pass(e, d, 1);
+    pass(d, e, 2);
+    return e;
+}
+
+std::vector<float> MipCellBound(const std::vector<float> &vMax,
+                                const TransferFunctionConstants &tf) {
+    std::vector<float> bound(vMax.size(), kInfinity);
+    if (tf.w > 0.0f || tf.boundary > 0.0f || !(tf.offset > 0.0f)) return bound;
+    // The reference's step 5 on the plateau: clamp gives u exactly, so t is this value.
+    const float cap = std::pow(tf.tMax, tf.e);
+    for (size_t i = 0; i < vMax.size(); ++i) {
+        float v = vMax[i];
+        if (v == -kInfinity) {
+            bound[i] = -kInfinity;
+            continue;
+        }
+        if (!(v < kInfinity)) continue;  // NaN voxels: no bound
+        float t = std::pow(Clamp(v / tf.offset, tf.tMin, tf.tMax), tf.e);
+        bound[i] = std::min(t * (1.0f + 8.0f * 1.1920929e-7f) + 1e-30f, cap);
+    }
+    return bound;
+}
+
 }  // namespace fluoray

@@ -63,4 +63,20 @@ inline bool AllRejected(const TransferFunctionConstants &tf, float vLo, float vH
 std::vector<float> ClassifyMacrocells(const MacrocellGrid &grid,
                                       const TransferFunctionConstants &tf);
 
+// The coarse level of DVR skipping: per cell, the Chebyshev distance in cells to the
+// nearest live cell (vMax > −∞), 0 for a live cell, capped at kMaxEmptyDistance. A cell
+// at distance k is the centre of an empty cube of (2k − 1)³ cells, which a ray may cross
+// in one step. One pass per axis over the cells (separable: the L∞ distance is a max of
+// per-axis offsets).
+constexpr int kMaxEmptyDistance = 8;
+std::vector<uint8_t> EmptyDistance(const MacrocellGrid &grid, const std::vector<float> &vMax);
+
+// MIP modes: per cell, an upper bound on the curve value t (spec section 1 step 5) of any
+// sample the cell owns, −∞ where every sample is rejected: t(vMax) raised by a few ulps
+// (so a pow that is not perfectly monotone cannot undercut it) and capped at u^e, the
+// largest t there is. +∞ everywhere when the bound does not hold (soft ramp, boundary
+// or offset ≤ 0: then v does not bound t).
+std::vector<float> MipCellBound(const std::vector<float> &vMax,
+                                const TransferFunctionConstants &tf);
+
 }  // namespace fluoray

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <mutex>
 
 #include "core/parallel.h"
@@ -17,15 +18,14 @@ namespace {
 struct FastContext {
     MarchContext march;
     const MacrocellGrid *grid = nullptr;
-    std::vector<float> cellVMax;  // ClassifyMacrocells
-    // DVR: one bit per cell, set where vMax > −∞ (8 KB for the race volume: it stays in
-    // L1 while the gathers stream the volume through; the float array did not).
-    std::vector<uint64_t> liveBits;
     bool dvr = false;
-    glm::ivec3 lastCell{0};
+    // DVR: EmptyDistance (0 = live; k > 0: the cube of radius k − 1 around is empty).
+    std::vector<uint8_t> emptyDistance;
+    // MIP modes: MipCellBound, and its maximum over the grid.
+    std::vector<float> tBound;
+    float tBoundMax = kInfinity;
     VoxelView view;
     bool simd = true;
-    bool stats = false;
 };
 
 // Per-tile counters (FastMarchStats), merged under a lock after each tile.
@@ -33,8 +33,9 @@ struct TileStats {
     uint64_t cellVisits = 0, samplesTaken = 0, runs = 0;
 };
 
-// Skipped runs stop this far (in voxels) short of a cell's faces: far more than the
-// rounding of p = o + t·d (a few ulps of ~10³), so no skipped sample lies in another cell.
+// Certified-empty stretches stop this far (in voxels) short of a cell's faces: far more
+// than the rounding of p = o + t·d (a few ulps of ~10³) and of the face crossings
+// t = (face − o)/d, so no skipped sample lies in another cell.
 constexpr float kFaceMargin = 1.0f / 64.0f;
 
 // A copy of integrator.cpp's SetupRay, operation for operation: the sample grid must be
@@ -45,7 +46,6 @@ struct RaySetup {
     int samples = 0;
     glm::vec3 oIndex{0.0f}, dIndex{0.0f};
     float depth0 = 0.0f, depthPerT = 0.0f;
-    glm::vec3 invD{0.0f};  // 1/dIndex (not in the reference: for cell exits only)
 };
 
 RaySetup SetupRay(const Ray &ray, const MarchContext &ctx) {
@@ -62,7 +62,6 @@ RaySetup SetupRay(const Ray &ray, const MarchContext &ctx) {
     r.hit = r.samples > 0;
     r.depth0 = ctx.camera.Depth(ray.o);
     r.depthPerT = float(glm::dot(glm::dvec3(ray.d), ctx.camera.forward));
-    r.invD = 1.0f / r.dIndex;
     return r;
 }
 
@@ -76,83 +75,199 @@ inline float SampleT(const RaySetup &r, int j) {
     return r.t0 + (float(j) + 0.5f) * r.dt;
 }
 
-// The macrocell that owns sample j, and the last sample jEnd ≥ j of the ray that is
-// certainly in the same cell (the run [j, jEnd] may then be skipped as a whole).
-size_t CellAt(const FastContext &fc, const RaySetup &r, int j, int *jEnd, TileStats *st) {
-    if (st) ++st->cellVisits;
-    const int B = kMacrocellSize;
-    const glm::ivec3 n = fc.grid->volumeSize;
-    glm::vec3 p = r.oIndex + SampleT(r, j) * r.dIndex;
-    int c[3];
-    float tExit = kInfinity;
-    bool nearEntry = false;
-    for (int a = 0; a < 3; ++a) {
-        // The base voxel as ClampAxis finds it.
-        float q = Clamp(p[a], 0.0f, float(n[a] - 1));
-        int i = int(q);
-        if (i >= n[a] - 1) i = n[a] > 1 ? n[a] - 2 : 0;
-        c[a] = int(unsigned(i) / unsigned(B));
-        float d = r.dIndex[a], faceLo = float(c[a] * B), faceHi = float((c[a] + 1) * B);
-        if (d > 0.0f) {
-            if (c[a] < fc.lastCell[a])
-                tExit = std::min(tExit, (faceHi - kFaceMargin - r.oIndex[a]) * r.invD[a]);
-            nearEntry |= c[a] > 0 && p[a] - faceLo < kFaceMargin;
-        } else if (d < 0.0f) {
-            if (c[a] > 0) tExit = std::min(tExit, (faceLo + kFaceMargin - r.oIndex[a]) * r.invD[a]);
-            nearEntry |= c[a] < fc.lastCell[a] && faceHi - p[a] < kFaceMargin;
+// Step 5 of the spec (EvaluateIntensity's last line) without the pow call when e = 1:
+// pow(x, 1) is x exactly (powf is within one ulp and x is representable).
+inline float Curve(const TransferFunctionConstants &tf, float v) {
+    float c = Clamp(v / tf.offset, tf.tMin, tf.tMax);
+    return tf.e == 1.0f ? c : std::pow(c, tf.e);
+}
+
+// EvaluateIntensity (raymarch/transfer_function_eval.h) with Curve for step 5.
+inline bool Evaluate(const TransferFunctionConstants &c, float x, float g, float *vOut,
+                     float *tOut) {
+    float v = c.invert ? 1.0f - c.s * x : c.s * x;
+    *vOut = v;
+    if (v < c.lo - c.w || (c.hi < 1.0f && v > c.hi + c.w)) return false;
+    if (c.w > 0.0f) {
+        if (v < c.lo)
+            v *= (v - c.lo + c.w) / c.w;
+        else if (c.hi < 1.0f && v > c.hi)
+            v *= (c.hi + c.w - v) / c.w;
+    }
+    if (c.boundary > 0.0f) v *= Clamp(g / c.boundary, 0.0f, 1.0f + 10.0f * c.boundary);
+    *tOut = Curve(c, v);
+    return true;
+}
+
+// The walk of one ray over the macrocell grid: an incremental 3D DDA (Amanatides–Woo).
+// Per axis it keeps the ray's cell and the t of the faces it entered by (tPrev, −∞ for
+// the first and last cells, which extend to infinity) and leaves by (tNext, +∞). The
+// ray is in the cell's box for t in ∩ₐ [tPrevₐ, tNextₐ]; shrunk by the face margin
+// (in t: kFaceMargin/|dₐ| per axis) that interval is certain, whatever the rounding of
+// the sample positions, and its samples are the cell's. The walk only ever certifies
+// samples as skippable; every sample it does not certify is computed, so a walk that
+// strays (a cell picked one off next to a face) costs time, never exactness.
+struct CellWalk {
+    const RaySetup &r;
+    const MacrocellGrid &grid;
+    glm::ivec3 cell{0}, step{0}, last{0};
+    float tPrev[3], tNext[3], margin[3];
+    glm::vec3 invD{0.0f};
+    bool ok = true;  // false: a direction so close to a face plane the margins mean nothing
+
+    CellWalk(const RaySetup &ray, const MacrocellGrid &g) : r(ray), grid(g), last(g.cells - 1) {
+        for (int a = 0; a < 3; ++a) {
+            float d = r.dIndex[a];
+            step[a] = d > 0.0f ? 1 : d < 0.0f ? -1 : 0;
+            invD[a] = step[a] ? 1.0f / d : 0.0f;
+            margin[a] = kFaceMargin * std::fabs(invD[a]);
+            if (step[a] && !(std::fabs(invD[a]) < 1e20f)) ok = false;
+        }
+        Restart(SampleT(r, 0), -1);
+    }
+
+    // Face f·B of axis a, crossed at this t (±∞ for the grid's outer faces).
+    float FaceT(int a, int f) const { return (float(f * kMacrocellSize) - r.oIndex[a]) * invD[a]; }
+
+    // The per-axis state for cell c on axis a.
+    void SetAxis(int a, int c) {
+        cell[a] = c;
+        if (step[a] > 0) {
+            tPrev[a] = c > 0 ? FaceT(a, c) : -kInfinity;
+            tNext[a] = c < last[a] ? FaceT(a, c + 1) : kInfinity;
+        } else if (step[a] < 0) {
+            tPrev[a] = c < last[a] ? FaceT(a, c + 1) : -kInfinity;
+            tNext[a] = c > 0 ? FaceT(a, c) : kInfinity;
+        } else {
+            tPrev[a] = -kInfinity, tNext[a] = kInfinity;
         }
     }
-    // Sample k is before the exit while t0 + (k + ½)·Δt < tExit. Just past an entry face,
-    // rounding may put the next samples back in the cell behind: skip only this one.
-    float last = std::ceil((tExit - r.t0) / r.dt - 0.5f) - 1.0f;
-    *jEnd = nearEntry ? j : int(std::clamp(last, float(j), float(r.samples - 1)));
-    return fc.grid->Index(c[0], c[1], c[2]);
+
+    // The cell of the position at t, per axis (except `keep`), pulled back by the margin
+    // against the direction so that a position next to a face starts behind it.
+    void Restart(float t, int keep) {
+        const glm::ivec3 n = grid.volumeSize;
+        for (int a = 0; a < 3; ++a) {
+            if (a == keep) continue;
+            float p = r.oIndex[a] + t * r.dIndex[a] - float(step[a]) * kFaceMargin;
+            float q = Clamp(p, 0.0f, float(n[a] - 1));
+            int i = int(q);
+            if (i >= n[a] - 1) i = n[a] > 1 ? n[a] - 2 : 0;
+            int c = std::min(i / kMacrocellSize, last[a]);
+            // After a cube, never step back on the other axes: the walk then always
+            // advances (and ends); a cell it should have visited is only not certified.
+            if (keep >= 0)
+                c = step[a] > 0 ? std::max(c, cell[a]) : step[a] < 0 ? std::min(c, cell[a]) : c;
+            SetAxis(a, c);
+        }
+    }
+
+    size_t Index() const { return grid.Index(cell.x, cell.y, cell.z); }
+
+    // The axis whose face the ray leaves the cell by first.
+    int ExitAxis() const {
+        int a = tNext[0] < tNext[1] ? 0 : 1;
+        return tNext[2] < tNext[a] ? 2 : a;
+    }
+
+    // The certain interval of the cube of radius k − 1 cells around the current cell,
+    // forward of the ray's entry into the current cell, as samples [*jA, *jB] (empty
+    // when *jA > *jB). Also its exit: the axis and t.
+    void Certain(int k, int *jA, int *jB, int *exitAxis, float *tExit) const {
+        float lo = -kInfinity, hi = kInfinity;
+        *exitAxis = -1, *tExit = kInfinity;
+        for (int a = 0; a < 3; ++a) {
+            lo = std::max(lo, tPrev[a] + margin[a]);
+            float tn = tNext[a];
+            if (k > 1 && step[a]) {
+                int c = cell[a] + step[a] * (k - 1);  // the cube's last cell on this axis
+                tn = step[a] > 0 ? (c < last[a] ? FaceT(a, c + 1) : kInfinity)
+                                 : (c > 0 ? FaceT(a, c) : kInfinity);
+            }
+            hi = std::min(hi, tn - margin[a]);
+            if (tn < *tExit) *tExit = tn, *exitAxis = a;
+        }
+        float a = std::ceil((lo - r.t0) / r.dt - 0.5f), b = std::floor((hi - r.t0) / r.dt - 0.5f);
+        *jA = int(std::clamp(a, -1.0f, float(r.samples)));
+        *jB = int(std::clamp(b, -1.0f, float(r.samples)));
+    }
+
+    // Moves to the cell after the cube of radius k − 1 (k = 1: the next cell).
+    void Leave(int k, int axis, float t) {
+        if (k == 1) {
+            SetAxis(axis, cell[axis] + step[axis]);
+            return;
+        }
+        SetAxis(axis, cell[axis] + step[axis] * k);
+        Restart(t, axis);
+    }
+};
+
+// Runs the kernel over samples [j0, j1) in runs of at most kMaxSampleRun and hands each
+// run to consume(j0, count, x, xRange); false from consume stops the ray.
+template <typename Consume>
+bool SampleSpan(const FastContext &fc, const RaySetup &r, int j0, int j1, TileStats *st,
+                Consume &&consume) {
+    float x[kMaxSampleRun];
+    while (j0 < j1) {
+        int count = std::min(j1 - j0, kMaxSampleRun);
+        SampleRun run{r.oIndex, r.dIndex, r.t0, r.dt, j0, count};
+        if (st) ++st->runs, st->samplesTaken += uint64_t(count);
+        glm::vec2 range =
+            fc.simd ? SampleRunSimd(fc.view, run, x) : SampleRunScalar(fc.view, run, x);
+        if (!consume(j0, count, x, range)) return false;
+        j0 += count;
+    }
+    return true;
+}
+
+// Walks the ray's cells in order; samples that dead(cellIndex, jNext) certifies are skipped,
+// every other sample goes through consume, in order, in runs. `dead` is asked at each
+// cell (MIP: against the ray's current maximum), `radius(cellIndex)` gives the k of a
+// dead cell's empty cube (1: just the cell). stop() is checked at each cell.
+template <typename Dead, typename Radius, typename Stop, typename Consume>
+void MarchWalk(const FastContext &fc, const RaySetup &r, TileStats *st, Dead &&dead,
+               Radius &&radius, Stop &&stop, Consume &&consume) {
+    CellWalk w(r, *fc.grid);
+    if (!w.ok) {
+        SampleSpan(fc, r, 0, r.samples, st, consume);
+        return;
+    }
+    const float tLast = SampleT(r, r.samples - 1);
+    int jNext = 0;  // samples before jNext are done (computed or certified)
+    while (jNext < r.samples) {
+        if (st) ++st->cellVisits;
+        size_t cell = w.Index();
+        int jA, jB, axis;
+        float tExit;
+        int k = 1;
+        bool isDead = dead(cell, jNext);
+        if (isDead) k = radius(cell);
+        w.Certain(k, &jA, &jB, &axis, &tExit);
+        if (isDead && jA <= jB) {
+            if (jA > jNext) {
+                if (!SampleSpan(fc, r, jNext, jA, st, consume)) return;
+                jNext = jA;
+            }
+            jNext = std::max(jNext, jB + 1);
+        } else if (!isDead && jB - jNext >= kMaxSampleRun) {
+            // A long live stretch: compute what is certainly behind, so the ray's state
+            // (early termination, the MIP maximum) is current for the cells ahead.
+            int j1 = std::min(jB + 1, r.samples);
+            if (!SampleSpan(fc, r, jNext, j1, st, consume)) return;
+            jNext = j1;
+        }
+        if (stop(jNext)) return;
+        if (!(tExit <= tLast) || axis < 0) break;
+        w.Leave(k, axis, tExit);
+    }
+    SampleSpan(fc, r, jNext, r.samples, st, consume);
 }
 
 inline glm::vec2 ScaledRange(const TransferFunctionConstants &tf, glm::vec2 xRange) {
     float a = tf.invert ? 1.0f - tf.s * xRange.x : tf.s * xRange.x;
     float b = tf.invert ? 1.0f - tf.s * xRange.y : tf.s * xRange.y;
     return glm::vec2(std::min(a, b), std::max(a, b));
-}
-
-// Walks the ray's samples in runs: skippable cells (vMax ≤ skipBelow()) are jumped over,
-// consecutive other cells form a run of at most kMaxSampleRun samples whose x values the
-// kernel computes; consume(j0, count, x, xRange) composites them and returns false to
-// stop the ray.
-// True when every sample the cell owns has v ≤ skipBelow (DVR: none passes step 2).
-inline bool Skippable(const FastContext &fc, size_t cell, float skipBelow) {
-    if (fc.dvr) return !((fc.liveBits[cell >> 6] >> (cell & 63)) & 1u);
-    return fc.cellVMax[cell] <= skipBelow;
-}
-
-template <typename SkipBelow, typename Consume>
-void MarchRuns(const FastContext &fc, const RaySetup &r, TileStats *st, SkipBelow &&skipBelow,
-               Consume &&consume) {
-    float x[kMaxSampleRun];
-    int j = 0;
-    while (j < r.samples) {
-        int jEnd;
-        size_t cell = CellAt(fc, r, j, &jEnd, st);
-        if (Skippable(fc, cell, skipBelow())) {
-            j = jEnd + 1;
-            continue;
-        }
-        // Extend the run over the following cells that must be sampled too.
-        int k = jEnd + 1;
-        while (k < r.samples && k - j < kMaxSampleRun) {
-            int kEnd;
-            size_t next = CellAt(fc, r, k, &kEnd, st);
-            if (Skippable(fc, next, skipBelow())) break;
-            k = kEnd + 1;
-        }
-        k = std::min({k, r.samples, j + kMaxSampleRun});
-        SampleRun run{r.oIndex, r.dIndex, r.t0, r.dt, j, k - j};
-        if (st) ++st->runs, st->samplesTaken += uint64_t(k - j);
-        glm::vec2 range =
-            fc.simd ? SampleRunSimd(fc.view, run, x) : SampleRunScalar(fc.view, run, x);
-        if (!consume(j, k - j, x, range)) return;
-        j = k;
-    }
 }
 
 template <typename T>
@@ -182,7 +297,7 @@ PixelResult FastDvr(const Ray &ray, const FastContext &fc, const RaySetup &r, Ti
                 g = ctx.gradientScale * glm::length(delta);
             }
             float vv, tt;
-            if (!EvaluateIntensity(tf, x, g, &vv, &tt)) continue;
+            if (!Evaluate(tf, x, g, &vv, &tt)) continue;
             glm::vec4 c = SampleColor(tf, tt);
             if (ctx.shading) {
                 glm::vec3 nrm = delta * ctx.spacing;
@@ -213,15 +328,22 @@ PixelResult FastDvr(const Ray &ray, const FastContext &fc, const RaySetup &r, Ti
         }
         return true;
     };
-    // DVR skips only cells where every sample is rejected (vMax = −∞).
-    auto noThreshold = [] { return -kInfinity; };
-    MarchRuns(fc, r, st, noThreshold, consume);
+    // DVR skips only cells where every sample is rejected (vMax = −∞), a whole empty
+    // cube at a time.
+    auto dead = [&](size_t cell, int) { return fc.emptyDistance[cell] != 0; };
+    auto radius = [&](size_t cell) { return int(fc.emptyDistance[cell]); };
+    auto never = [](int) { return false; };
+    MarchWalk(fc, r, st, dead, radius, never, consume);
     out.rgba = acc;
     return out;
 }
 
+// Samples looked at around a hint (the maximum of the neighbouring pixel) before the
+// ordered walk: one vector of the kernel.
+constexpr int kMipHintSamples = 16;
+
 template <typename T>
-PixelResult FastMip(const FastContext &fc, const RaySetup &r, TileStats *st) {
+PixelResult FastMip(const FastContext &fc, const RaySetup &r, TileStats *st, float *hintT) {
     const MarchContext &ctx = fc.march;
     const VoxelGrid<T> grid(*ctx.volume);
     const TransferFunctionConstants &tf = ctx.tf;
@@ -229,46 +351,69 @@ PixelResult FastMip(const FastContext &fc, const RaySetup &r, TileStats *st) {
     const bool cmip = ctx.settings.mode == RenderMode::Cmip;
     PixelResult out;
     glm::vec4 mx(0.0f);
+    // The reference keeps the first sample of largest t (tt > best from best = 0). Here
+    // samples may be looked at twice and out of order, so the rule is stated for any
+    // order: a larger t wins, and an equal t (above 0) wins if it comes earlier (bestJ).
+    // The result is the reference's once every sample that can be the first maximum has
+    // been looked at, and mx, the per-component maximum colour, is the colour of that
+    // sample (the colour is monotone in t).
     float best = 0.0f, bestV = 0.0f, bestT = 0.0f;
+    int bestJ = std::numeric_limits<int>::max();
     glm::vec3 bestP(0.0f);
-    // t = clamp(v/m, ε, u)^e is monotone in v, and the sample colour is monotone in t:
-    // a sample whose v is at most the current maximum's v can change neither the maximum
-    // (ties keep the first) nor the per-component maximum colour. Before any maximum,
-    // v ≤ 0 gives t = 0 when ε = 0 (nothing either). While a surface depth is still
-    // wanted, every sample is looked at.
+    // t = clamp(v/m, ε, u)^e is monotone in v: a sample with v ≤ vBest has t ≤ best, so
+    // it changes nothing if it comes after bestJ (or best is still 0: then v ≤ 0 and
+    // t = 0 when ε = 0). While a surface depth is still wanted, every sample is looked at.
     float vBest = tf.tMin > 0.0f ? -kInfinity : 0.0f;
-    auto skipBelow = [&] {
-        return ctx.settings.surfaceDepth && out.surfaceDepth == kInfinity ? -kInfinity : vBest;
-    };
-    auto consume = [&](int j0, int count, const float *xs, glm::vec2 xRange) {
+    const bool wantSurface = ctx.settings.surfaceDepth;
+    auto pending = [&] { return wantSurface && out.surfaceDepth == kInfinity; };
+    auto look = [&](int j0, int count, const float *xs, glm::vec2 xRange, bool ordered) {
         glm::vec2 v = ScaledRange(tf, xRange);
-        float below = skipBelow();
-        if (v.y <= below || AllRejected(tf, v.x, v.y)) return true;
+        if (AllRejected(tf, v.x, v.y)) return true;
+        if (!(ordered && pending()) && v.y <= vBest && (best == 0.0f || j0 > bestJ)) return true;
         for (int k = 0; k < count; ++k) {
             const float x = xs[k];
+            const int j = j0 + k;
             float v0 = tf.invert ? 1.0f - tf.s * x : tf.s * x;
-            if (v0 <= below) continue;
+            if (v0 <= vBest && (best == 0.0f || j > bestJ) && !(ordered && pending())) continue;
             // From here on, the reference's loop body (integrator.cpp, IntegrateMip).
-            int j = j0 + k;
             float vv, tt;
-            if (!EvaluateIntensity(tf, x, 0.0f, &vv, &tt)) continue;
+            if (!Evaluate(tf, x, 0.0f, &vv, &tt)) continue;
             float t = SampleT(r, j);
             glm::vec4 c = SampleColor(tf, tt);
             mx = glm::max(mx, c);
-            if (ctx.settings.surfaceDepth && out.surfaceDepth == kInfinity &&
-                tt * tt * tf.alpha >= 0.05f) {
+            if (ordered && pending() && tt * tt * tf.alpha >= 0.05f)
                 out.surfaceDepth = r.depth0 + t * r.depthPerT;
-                below = skipBelow();
-            }
-            if (tt > best) {
-                best = tt, bestV = vv, bestT = t, bestP = r.oIndex + t * r.dIndex;
+            if (tt > best || (tt == best && tt > 0.0f && j < bestJ)) {
+                best = tt, bestV = vv, bestT = t, bestP = r.oIndex + t * r.dIndex, bestJ = j;
                 vBest = v0;
-                below = skipBelow();
             }
         }
         return true;
     };
-    MarchRuns(fc, r, st, skipBelow, consume);
+    // 1. A first lower bound on the ray's maximum, where the neighbour found its own.
+    if (hintT && *hintT < kInfinity) {
+        int jh = int(std::clamp((*hintT - r.t0) / r.dt - 0.5f, 0.0f, float(r.samples - 1)));
+        int j0 = std::clamp(jh - kMipHintSamples / 2, 0, std::max(r.samples - kMipHintSamples, 0));
+        SampleSpan(
+            fc, r, j0, std::min(j0 + kMipHintSamples, r.samples), st,
+            [&](int a, int n, const float *xs, glm::vec2 xr) { return look(a, n, xs, xr, false); });
+    }
+    // 2. The ordered walk: a cell is skipped when its bound on t is below the maximum,
+    // or equal to it and after the first maximum; the ray ends once the maximum reaches
+    // the bound of the whole volume.
+    auto dead = [&](size_t cell, int jNext) {
+        if (pending()) return false;
+        float b = fc.tBound[cell];
+        return b < best || (b <= best && (best == 0.0f || bestJ < jNext));
+    };
+    auto radius = [](size_t) { return 1; };
+    auto stop = [&](int jNext) {
+        return !pending() && best > 0.0f && best >= fc.tBoundMax && bestJ < jNext;
+    };
+    MarchWalk(fc, r, st, dead, radius, stop, [&](int a, int n, const float *xs, glm::vec2 xr) {
+        return look(a, n, xs, xr, true);
+    });
+    if (hintT) *hintT = best > 0.0f ? bestT : kInfinity;
     out.rgba = mx;
     if (best > 0.0f) {
         out.maxValue = best;
@@ -301,11 +446,11 @@ PixelResult FastMip(const FastContext &fc, const RaySetup &r, TileStats *st) {
 }
 
 template <typename T>
-PixelResult IntegrateFast(const Ray &ray, const FastContext &fc, TileStats *st) {
+PixelResult IntegrateFast(const Ray &ray, const FastContext &fc, TileStats *st, float *hintT) {
     RaySetup r = SetupRay(ray, fc.march);
     if (!r.hit) return PixelResult{};
-    if (fc.march.settings.mode == RenderMode::Dvr) return FastDvr<T>(ray, fc, r, st);
-    return FastMip<T>(fc, r, st);
+    if (fc.dvr) return FastDvr<T>(ray, fc, r, st);
+    return FastMip<T>(fc, r, st, hintT);
 }
 
 template <typename T>
@@ -313,10 +458,19 @@ void RenderTileFast(const FastContext &fc, ROI tile, ChannelImage *out, TileStat
     Image &img = out->image;
     const bool mipData = out->HasMipData();
     const bool surface = !out->surfaceDepth.empty();
-    for (int y = tile.y0; y < tile.y1; ++y)
+    // MIP: the t of the maximum of the pixel to the left (or above, at a row's start)
+    // seeds the next ray's maximum. Only speed depends on it, never the image, and the
+    // tile is one thread's, in a fixed order.
+    float hints[kTileSize];
+    std::fill(hints, hints + kTileSize, kInfinity);
+    for (int y = tile.y0; y < tile.y1; ++y) {
+        float left = kInfinity;
         for (int x = tile.x0; x < tile.x1; ++x) {
             Ray ray = fc.march.camera.GenerateRay(x + 0.5, y + 0.5);
-            PixelResult px = IntegrateFast<T>(ray, fc, st);
+            float &above = hints[(x - tile.x0) % kTileSize];
+            float hint = left < kInfinity ? left : above;
+            PixelResult px = IntegrateFast<T>(ray, fc, st, &hint);
+            left = above = hint;
             size_t i = img.Index(x, y);
             img.SetPixel(x, y, px.rgba);
             img.depth[i] = px.depth;
@@ -326,6 +480,7 @@ void RenderTileFast(const FastContext &fc, ROI tile, ChannelImage *out, TileStat
             }
             if (surface) out->surfaceDepth[i] = px.surfaceDepth;
         }
+    }
 }
 
 }  // namespace
@@ -355,12 +510,14 @@ ChannelImage RenderChannelFast(const Volume &volume, const TransferFunction &tf,
     } else {
         fc.grid = options.grid;
     }
-    fc.cellVMax = ClassifyMacrocells(*fc.grid, fc.march.tf);
+    std::vector<float> vMax = ClassifyMacrocells(*fc.grid, fc.march.tf);
     fc.dvr = settings.mode == RenderMode::Dvr;
-    fc.liveBits.assign((fc.cellVMax.size() + 63) / 64, 0);
-    for (size_t i = 0; i < fc.cellVMax.size(); ++i)
-        if (fc.cellVMax[i] > -kInfinity) fc.liveBits[i >> 6] |= uint64_t(1) << (i & 63);
-    fc.lastCell = fc.grid->cells - 1;
+    if (fc.dvr) {
+        fc.emptyDistance = EmptyDistance(*fc.grid, vMax);
+    } else {
+        fc.tBound = MipCellBound(vMax, fc.march.tf);
+        fc.tBoundMax = *std::max_element(fc.tBound.begin(), fc.tBound.end());
+    }
     fc.view.data = volume.bytes.data();
     fc.view.type = volume.type;
     fc.view.size = volume.size;
