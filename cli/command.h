@@ -13,5 +13,6 @@ void AddDemoCommand(CLI::App &app);
 void AddTonemapCommand(CLI::App &app);
 void AddSceneCommand(CLI::App &app);
 void AddCompareCommand(CLI::App &app);
+void AddMovieCommand(CLI::App &app);
 
 }  // namespace fluoray::cli

@@ -16,6 +16,7 @@ int main(int argc, char **argv) {
     fluoray::cli::AddSceneCommand(app);
     fluoray::cli::AddTonemapCommand(app);
     fluoray::cli::AddCompareCommand(app);
+    fluoray::cli::AddMovieCommand(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError &e) {

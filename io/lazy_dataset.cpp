@@ -202,8 +202,9 @@ class ResidentDataset : public LazyDataset {
 
 }  // namespace
 
-std::unique_ptr<LazyDataset> LazyDataset::Open(const std::string &path,
-                                               const ReadOptions &options) {
+namespace {
+
+std::unique_ptr<LazyDataset> OpenAsStored(const std::string &path, const ReadOptions &options) {
     {
         std::FILE *f = std::fopen(path.c_str(), "rb");
         if (!f) throw FileError(path, "cannot open: " + std::string(std::strerror(errno)));
@@ -222,6 +223,24 @@ std::unique_ptr<LazyDataset> LazyDataset::Open(const std::string &path,
             return std::make_unique<TiffFramesDataset>(std::move(file), std::move(layout), one);
     }
     return std::make_unique<ResidentDataset>(ReadDataset(path, one), one);
+}
+
+}  // namespace
+
+std::unique_ptr<LazyDataset> LazyDataset::Open(const std::string &path,
+                                               const ReadOptions &options) {
+    // Files are read as stored; the spec's default spacing is applied once here, to the
+    // header, and ReadFrame gives every volume the header's spacing (as ReadDataset does).
+    ReadOptions stored = options;
+    stored.defaultSpacing = false;
+    std::unique_ptr<LazyDataset> ds = OpenAsStored(path, stored);
+    if (options.defaultSpacing) {
+        Dataset shell;
+        shell.info = ds->info_;
+        ApplySpacingDefaults(shell);
+        ds->info_ = shell.info;
+    }
+    return ds;
 }
 
 uint64_t LazyDataset::FrameBytes() const {
@@ -243,6 +262,7 @@ std::vector<Volume> LazyDataset::ReadFrame(int t) const {
     }
     for (size_t c = 0; c < volumes.size(); ++c) {
         Volume &v = volumes[c];
+        v.spacing = info_.spacing;
         if (v.type == VoxelType::U16 && c < fixedMax_.size())
             v.headerMax = std::max(v.headerMax, fixedMax_[c]);
         if (v.type == VoxelType::F32 && c < fixedRange_.size() &&

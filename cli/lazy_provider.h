@@ -1,0 +1,66 @@
+// VolumeProvider over lazy datasets and their frame caches (io/lazy_dataset.h,
+// io/frame_cache.h): a movie's time points are read when first rendered, kept within a
+// memory budget shared equally by the files, and read ahead on a background thread.
+// The frames handed to the renderer stay held ("pinned") until ReleaseFrames(), so the
+// references RenderScene keeps during one frame remain valid.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <string>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+#include "io/frame_cache.h"
+#include "io/lazy_dataset.h"
+#include "render/scene_renderer.h"
+
+namespace fluoray::cli {
+
+class LazyProvider : public VolumeProvider {
+  public:
+    LazyProvider(uint64_t budgetBytes, bool readAhead = true)
+        : budget_(budgetBytes), readAhead_(readAhead) {}
+
+    // Opens every file a movie will use (headers only); the budget is split among them.
+    void Open(const std::vector<std::string> &files, const ReadOptions &options = {});
+    LazyDataset &Dataset(const std::string &file);
+    FrameCache &Cache(const std::string &file);
+    const std::vector<std::string> &Files() const { return files_; }
+
+    const Volume &Get(const VolumeRef &ref, int frame) override;
+    // Meshes are read once (io/obj.h) and kept for the whole movie.
+    const Mesh &GetMesh(const std::string &file) override;
+    // Lets go of the frames handed out since the last call (call between movie frames).
+    void ReleaseFrames() {
+        pins_.clear();
+        respaced_.clear();
+    }
+    // The time points needed next, soonest first, for every file's read-ahead.
+    void SetSchedule(const std::vector<int> &timePoints);
+
+    // Summed over the files.
+    FrameCacheStats Stats() const;
+    double GetSeconds() const { return getSeconds_; }  // time inside Get (reads, waits)
+
+  private:
+    struct Open_ {
+        std::unique_ptr<LazyDataset> dataset;
+        std::unique_ptr<FrameCache> cache;
+    };
+    uint64_t budget_;
+    bool readAhead_;
+    std::vector<std::string> files_;
+    std::map<std::string, Open_> open_;
+    std::map<std::pair<std::string, int>, FramePtr> pins_;
+    // Copies of pinned volumes whose VolumeRef overrides the voxel size, by (file, channel, t).
+    std::map<std::tuple<std::string, int, int>, Volume> respaced_;
+    std::map<std::string, Mesh> meshes_;
+    double getSeconds_ = 0.0;
+};
+
+// A default cache budget: a quarter of MemAvailable (/proc/meminfo), 1 GiB when unknown.
+uint64_t DefaultCacheBytes();
+
+}  // namespace fluoray::cli
