@@ -1,6 +1,13 @@
 #include "io/nrrd.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <bit>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -304,6 +311,49 @@ void ParseAscii(const std::string &name, const ByteView &b, SampleType type, siz
     }
 }
 
+template <typename T>
+void ChunkRange(const T *p, size_t n, uint32_t *lo, uint32_t *hi) {
+    T a = std::numeric_limits<T>::max(), b = 0;
+    for (size_t i = 0; i < n; ++i) a = std::min(a, p[i]), b = std::max(b, p[i]);
+    if (n) *lo = std::min<uint32_t>(*lo, a), *hi = std::max<uint32_t>(*hi, b);
+}
+
+// Reads the volumes' bytes, back to back, from `offset` of the file, measuring the
+// u8/u16 data range on the way (dataMin/dataMax set here).
+void ReadInto(const std::string &name, uint64_t offset, Dataset *dataset) {
+    int fd = ::open(name.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) throw FileError(name, std::string("cannot open: ") + std::strerror(errno));
+    ::posix_fadvise(fd, 0, 0, POSIX_FADV_SEQUENTIAL);
+    uint32_t lo = ~0u, hi = 0;
+    for (Volume &v : dataset->volumes) {
+        uint8_t *dst = reinterpret_cast<uint8_t *>(v.bytes.data());
+        size_t left = v.bytes.size();
+        while (left > 0) {
+            ssize_t n = ::pread(fd, dst, std::min<size_t>(left, size_t(64) << 20), off_t(offset));
+            if (n <= 0) {
+                ::close(fd);
+                throw FileError(name, n == 0 ? "truncated while reading"
+                                             : std::string("read failed: ") + std::strerror(errno));
+            }
+            // The range while the bytes are still in cache (ComputeRange would read the
+            // whole volume again).
+            if (v.type == VoxelType::U8 || v.type == VoxelType::U16) {
+                size_t first = size_t(dst - reinterpret_cast<uint8_t *>(v.bytes.data()));
+                size_t a = (first + VoxelBytes(v.type) - 1) / VoxelBytes(v.type);
+                size_t b = (first + size_t(n)) / VoxelBytes(v.type);
+                if (v.type == VoxelType::U8)
+                    ChunkRange(v.Data<uint8_t>() + a, b - a, &lo, &hi);
+                else
+                    ChunkRange(v.Data<uint16_t>() + a, b - a, &lo, &hi);
+            }
+            dst += n, left -= size_t(n), offset += uint64_t(n);
+        }
+        if (v.type != VoxelType::F32) v.dataMin = float(lo), v.dataMax = float(hi);
+        lo = ~0u, hi = 0;
+    }
+    ::close(fd);
+}
+
 }  // namespace
 
 Dataset ReadNrrd(const std::string &path, const ReadOptions &options) {
@@ -557,7 +607,25 @@ Dataset ReadNrrd(const std::string &path, const ReadOptions &options) {
     }
     AllocateDataset(path, size, channels, frames, type, total, &dataset);
     info.bitsUsed = 0;
-    ScatterSamples(src, size_t(total), type, bigEndian, strides, &dataset);
+    // The fast path: one raw file whose bytes are the volumes' bytes back to back (x, y, z
+    // in file order, one extra axis at most, native order, a stored type) is read with
+    // read() straight into the volumes: page-faulting through the mapping reaches a
+    // fraction of the disk's sequential speed on a cold cache.
+    bool rangesKnown = false;
+    const bool swap =
+        SampleBytes(type) > 1 && bigEndian != (std::endian::native == std::endian::big);
+    const uint64_t plane = uint64_t(size.x) * uint64_t(size.y);
+    if (encoding == "raw" && fileCount == 1 && !swap &&
+        (type == SampleType::U8 || type == SampleType::U16 || type == SampleType::F32) &&
+        strides.x == 1 && (size.y == 1 || strides.y == uint64_t(size.x)) &&
+        (size.z == 1 || strides.z == plane) && (channels == 1 || frames == 1)) {
+        const std::string &name = attached ? path : dataFiles[0];
+        const uint8_t *base = attached ? file.Data() : maps[0]->Data();
+        ReadInto(name, uint64_t(payloads[0].Data() - base), &dataset);
+        rangesKnown = type != SampleType::F32;
+    } else {
+        ScatterSamples(src, size_t(total), type, bigEndian, strides, &dataset);
+    }
 
     // Step 7: what `info` shows.
     info.extra.emplace_back("nrrd type", SampleTypeName(type));
@@ -567,7 +635,7 @@ Dataset ReadNrrd(const std::string &path, const ReadOptions &options) {
     if (!field("content").empty()) info.extra.emplace_back("content", field("content"));
     if (!field("kinds").empty()) info.extra.emplace_back("kinds", field("kinds"));
     for (size_t i = 0; i < h.keyValues.size() && i < 32; ++i) info.extra.push_back(h.keyValues[i]);
-    FinishDataset(&dataset, options);
+    FinishDataset(&dataset, options, !rangesKnown);
     return dataset;
 }
 

@@ -184,7 +184,7 @@ Dataset ReadOmeTiff(const std::string &path, const ReadOptions &options) {
     }
     for (int64_t i = 0; i < planes; ++i) {
         if (where[size_t(i)].page < 0) {
-            int64_t z, c, t;
+            int64_t z = 0, c = 0, t = 0;
             planeCoords(i, &z, &c, &t);
             throw FileError(path, "OME-XML: no page for plane Z=" + std::to_string(z) +
                                       " C=" + std::to_string(c) + " T=" + std::to_string(t));
@@ -234,7 +234,7 @@ Dataset ReadOmeTiff(const std::string &path, const ReadOptions &options) {
     // Step 4: the planes.
     std::vector<uint8_t> scratch;
     for (int64_t i = 0; i < planes; ++i) {
-        int64_t z, c, t;
+        int64_t z = 0, c = 0, t = 0;
         planeCoords(i, &z, &c, &t);
         const Where &w = where[size_t(i)];
         const TiffFile &f = *files[size_t(w.file)];

@@ -376,17 +376,33 @@ void AllocateDataset(const std::string &name, glm::ivec3 size, int channels, int
     info.type = StorageType(type);
     dataset->volumes.clear();
     dataset->volumes.reserve(size_t(channels) * size_t(frames));
-    for (int i = 0; i < channels * frames; ++i)
-        dataset->volumes.emplace_back(size, info.type, info.spacing, info.unit);
+    const size_t volumeBytes = size_t(storeBytes / (uint64_t(channels) * uint64_t(frames)));
+    for (int i = 0; i < channels * frames; ++i) {
+        // The Volume constructor's zero fill, but with transparent huge pages asked for
+        // first: on a VM, 4 KiB page faults of a fresh 1 GiB buffer cost more than
+        // reading it from disk (bench/read_bench.cpp).
+        Volume v;
+        v.size = size;
+        v.type = info.type;
+        v.spacing = info.spacing;
+        v.unit = info.unit;
+        v.bytes.reserve(volumeBytes);
+        const uintptr_t page = 4096, p = reinterpret_cast<uintptr_t>(v.bytes.data());
+        const uintptr_t lo = (p + page - 1) & ~(page - 1), hi = (p + volumeBytes) & ~(page - 1);
+        if (volumeBytes >= (size_t(8) << 20) && hi > lo)
+            ::madvise(reinterpret_cast<void *>(lo), hi - lo, MADV_HUGEPAGE);
+        v.bytes.resize(volumeBytes);
+        dataset->volumes.push_back(std::move(v));
+    }
 }
 
-void FinishDataset(Dataset *dataset, const ReadOptions &options) {
+void FinishDataset(Dataset *dataset, const ReadOptions &options, bool computeRanges) {
     DatasetInfo &info = dataset->info;
     info.channelInfo.resize(size_t(info.channels));
     for (Volume &v : dataset->volumes) {
         v.spacing = info.spacing;
         v.unit = info.unit;
-        v.ComputeRange();
+        if (computeRanges || v.type == VoxelType::F32) v.ComputeRange();
         if (v.type == VoxelType::U16 && info.bitsUsed > 0 && info.bitsUsed < 16)
             v.headerMax = float((1u << info.bitsUsed) - 1u);
         if (v.type == VoxelType::F32 && options.rangeMin != options.rangeMax) {

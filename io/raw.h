@@ -137,8 +137,9 @@ void AllocateDataset(const std::string &name, glm::ivec3 size, int channels, int
 
 // Final pass every reader makes: ranges, headerMax from bitsUsed (u16 only), the f32
 // mapping range from options, info fields derived from the volumes, channel infos
-// sized to the channel count, spacing copied into each volume.
-void FinishDataset(Dataset *dataset, const ReadOptions &options);
+// sized to the channel count, spacing copied into each volume. computeRanges = false
+// when the reader measured the u8/u16 dataMin/dataMax itself.
+void FinishDataset(Dataset *dataset, const ReadOptions &options, bool computeRanges = true);
 
 // Checked size arithmetic: false on overflow.
 bool CheckedBytes(std::initializer_list<uint64_t> factors, uint64_t *out);
