@@ -38,7 +38,7 @@ for t in "${TARGETS[@]}"; do
   mkdir -p "$work" "$findings"
   for f in $(seed_glob "$t"); do [ -f "$f" ] && cp -n "$f" "$work/" || true; done
   echo "fuzz: $t for ${SECONDS_PER_TARGET}s"
-  if ! "build-fuzz/$t" "$work" -max_total_time="$SECONDS_PER_TARGET" -rss_limit_mb=2048 \
+  if ! "build-fuzz/tests/fuzz/$t" "$work" -max_total_time="$SECONDS_PER_TARGET" -rss_limit_mb=2048 \
         -malloc_limit_mb=1024 -max_len=65536 -artifact_prefix="$findings/" -print_final_stats=1 \
         > "build-fuzz/$t.log" 2>&1; then
     echo "fuzz: $t FOUND A PROBLEM (see build-fuzz/$t.log and $findings/)"; status=1
