@@ -2,7 +2,7 @@
 // The synthetic frame is what a march of a confocal stack hands over: opaque-ish domes
 // (cells) of smooth depth over an empty background (alpha 0, depth +∞), so the shadow
 // filter meets both dense edge regions (dome slopes) and empty ones.
-//   fluoray: build-img/imagespace_bench --benchmark_min_time=0.2
+//   fluoray: build-img2/imagespace_bench --benchmark_min_time=0.5
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -63,11 +63,12 @@ void BM_ToneMapEqualize(benchmark::State &state) {
     const Image &img = CachedFrame(int(state.range(0))).image;
     ToneParams params(1.0f, 1.135f, 0.5f);
     Image out;
+    ToneMapWorkspace ws;
     // Warm-up: first-touch page faults of the outputs (~6 us per 4 KiB page on the
     // development VM) are not part of the operation.
-    ToneMap(out, img, params);
+    ToneMap(out, img, params, {}, &ws);
     for (auto _ : state) {
-        ToneMap(out, img, params);
+        ToneMap(out, img, params, {}, &ws);
         benchmark::DoNotOptimize(out.rgba.data());
     }
 }
@@ -82,11 +83,12 @@ void BM_ToneMapEqualizeGamma(benchmark::State &state) {
     const Image &img = CachedFrame(int(state.range(0))).image;
     ToneParams params(1.0f / 1.4f, 1.135f, 0.5f);
     Image out;
+    ToneMapWorkspace ws;
     // Warm-up: first-touch page faults of the outputs (~6 us per 4 KiB page on the
     // development VM) are not part of the operation.
-    ToneMap(out, img, params);
+    ToneMap(out, img, params, {}, &ws);
     for (auto _ : state) {
-        ToneMap(out, img, params);
+        ToneMap(out, img, params, {}, &ws);
         benchmark::DoNotOptimize(out.rgba.data());
     }
 }
@@ -232,25 +234,26 @@ void BM_Stack(benchmark::State &state) {
     Image mip, a, b, sum, out;
     std::vector<float> shade;
     ShadowWorkspace ws;
+    ToneMapWorkspace tws;
     // Warm-up: first-touch page faults of the outputs (~6 us per 4 KiB page on the
     // development VM) are not part of the operation.
     ColormapMip(mip, mipChannel, ColormapMipParams());
     ShadingOverlay(mip, mip, shadedWhite);
-    ToneMap(a, mip, tone);
+    ToneMap(a, mip, tone, {}, &tws);
     const bool withShadow = state.range(1) != 0;
     shade.assign(dvrChannel.image.PixelCount(), 1.0f);
     if (withShadow) Shadow(shade, dvrChannel, ShadowParams(), &ws);
     ApplyShade(b, dvrChannel.image, shade);
-    ToneMap(b, b, tone);
+    ToneMap(b, b, tone, {}, &tws);
     Add(sum, a, b);
     ViewPass(out, sum, view, glm::vec3(0.0f));
     for (auto _ : state) {
         ColormapMip(mip, mipChannel, ColormapMipParams());
         ShadingOverlay(mip, mip, shadedWhite);
-        ToneMap(a, mip, tone);
+        ToneMap(a, mip, tone, {}, &tws);
         if (withShadow) Shadow(shade, dvrChannel, ShadowParams(), &ws);
         ApplyShade(b, dvrChannel.image, shade);
-        ToneMap(b, b, tone);
+        ToneMap(b, b, tone, {}, &tws);
         Add(sum, a, b);
         ViewPass(out, sum, view, glm::vec3(0.0f));
         benchmark::DoNotOptimize(out.rgba.data());

@@ -1,5 +1,6 @@
 #include "imagespace/pyramid.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/parallel.h"
@@ -24,18 +25,19 @@ Block AxisBlock(int o, int n, int m) {
 }
 
 // One halving of a w × h RGB(A) buffer with `stride` floats per pixel (RGB first).
-PyramidLevel Downsample(const float *data, int width, int height, int stride) {
+// Every pixel of dst is written, so its buffer is only resized (reused when the size holds).
+void Downsample(PyramidLevel &dst, const float *data, int width, int height, int stride) {
     struct {
         int width, height;
     } src{width, height};
-    PyramidLevel dst;
     dst.width = Half(src.width);
     dst.height = Half(src.height);
-    dst.rgb.assign(size_t(dst.width) * dst.height * 3, 0.0f);
+    dst.rgb.resize(size_t(dst.width) * dst.height * 3);
     ParallelFor(dst.height, [&](int64_t yo) {
         // Step 1: average the block's rows into one row of src.width pixels.
         Block by = AxisBlock(int(yo), src.height, dst.height);
-        std::vector<float> row(size_t(src.width) * 3, 0.0f);
+        thread_local std::vector<float> row;
+        row.assign(size_t(src.width) * 3, 0.0f);
         for (int r = 0; r < by.count; ++r) {
             const float *s = data + size_t(by.first + r) * size_t(src.width) * size_t(stride);
             for (int x = 0; x < src.width; ++x)
@@ -55,25 +57,30 @@ PyramidLevel Downsample(const float *data, int width, int height, int stride) {
             }
         }
     });
-    return dst;
 }
 
 }  // namespace
 
-std::vector<PyramidLevel> BuildPyramid(const Image &src, int levels) {
-    std::vector<PyramidLevel> pyramid(1);
-    pyramid[0].width = src.width;  // level 0 is src itself: not copied
+void BuildPyramid(std::vector<PyramidLevel> &pyramid, const Image &src, int levels) {
+    const bool ok = src.width > 0 && src.height > 0 && src.rgba.size() == src.PixelCount() * 4;
+    pyramid.resize(ok ? size_t(std::max(levels, 0)) + 1 : 1);  // kept levels keep their buffers
+    pyramid[0].width = src.width;                              // level 0 is src itself: not copied
     pyramid[0].height = src.height;
-    if (src.width <= 0 || src.height <= 0 || src.rgba.size() != src.PixelCount() * 4)
-        return pyramid;
+    pyramid[0].rgb.clear();
+    if (!ok) return;
     for (int k = 1; k <= levels; ++k) {
         if (k == 1)
-            pyramid.push_back(Downsample(src.rgba.data(), src.width, src.height, 4));
+            Downsample(pyramid[1], src.rgba.data(), src.width, src.height, 4);
         else {
-            const PyramidLevel &prev = pyramid.back();
-            pyramid.push_back(Downsample(prev.rgb.data(), prev.width, prev.height, 3));
+            const PyramidLevel &prev = pyramid[size_t(k) - 1];
+            Downsample(pyramid[size_t(k)], prev.rgb.data(), prev.width, prev.height, 3);
         }
     }
+}
+
+std::vector<PyramidLevel> BuildPyramid(const Image &src, int levels) {
+    std::vector<PyramidLevel> pyramid;
+    BuildPyramid(pyramid, src, levels);
     return pyramid;
 }
 

@@ -34,6 +34,9 @@ struct PyramidLevel {
 // copying them would cost a full-resolution buffer). Rows are built in parallel;
 // the result does not depend on the thread count.
 std::vector<PyramidLevel> BuildPyramid(const Image &src, int levels);
+// The same into `pyramid`, reusing its levels' buffers (no allocation when the sizes are
+// those of the previous call).
+void BuildPyramid(std::vector<PyramidLevel> &pyramid, const Image &src, int levels);
 
 // Where a full-resolution index i (of fullSize) lands on an axis of levelSize samples:
 // the two clamped neighbours and the weight of the second.

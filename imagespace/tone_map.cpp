@@ -1,6 +1,16 @@
+// -fno-trapping-math for this file lets GCC if-convert GammaPow's selects and vectorise
+// its row loop. It only permits evaluating operations speculatively (no code here reads
+// the floating-point exception flags); every result is the same IEEE float.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC optimize("no-trapping-math")
+#endif
+
 #include "imagespace/tone_map.h"
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "core/error.h"
@@ -19,9 +29,81 @@ namespace {
 constexpr int kLevels = 5;
 constexpr float kLevelFloor = 0.001f;  // step 1: c_k = max(sample, 0.001)
 
+// GammaPow for x, e > 0 (the header states the method and its error bound).
+inline float PowPositive(float x, float e) {
+    // Denormal x is scaled by 2^24 into the normal range first.
+    const bool tiny = x < std::numeric_limits<float>::min();
+    // (Selects between computed values only, never a conditional operation: GCC then
+    // if-converts the loop and vectorises it.)
+    const uint32_t bits = std::bit_cast<uint32_t>(x * (tiny ? 16777216.0f : 1.0f));
+    int32_t k = int32_t(bits >> 23) - (tiny ? 127 + 24 : 127);
+    float m = std::bit_cast<float>((bits & 0x007fffffu) | 0x3f800000u);  // [1, 2)
+    const bool high = m > 1.41421356f;
+    m = m * (high ? 0.5f : 1.0f);  // [√½, √2], exact
+    k = k + (high ? 1 : 0);
+    constexpr double kC = 2.0 / 0.69314718055994530942;  // 2/ln 2
+    const double md = double(m), s = (md - 1.0) / (md + 1.0), s2 = s * s;
+    constexpr double kC3 = kC / 3, kC5 = kC / 5, kC7 = kC / 7, kC9 = kC / 9, kC11 = kC / 11;
+    const double log2m = s * (kC + s2 * (kC3 + s2 * (kC5 + s2 * (kC7 + s2 * (kC9 + s2 * kC11)))));
+    double y = double(e) * (double(k) + log2m);
+    y = std::min(std::max(y, -300.0), 300.0);  // far past float's range either way
+    // 2^y = 2^n·e^(f ln 2), n = round(y) by the 1.5·2^52 trick (its low bits are n).
+    constexpr double kMagic = 6755399441055744.0;
+    const double t = y + kMagic;
+    const double n = t - kMagic;
+    const double z = (y - n) * 0.69314718055994530942;
+    // Horner with the coefficients 1/k! (k = 10 … 0), multiplications only.
+    double p = 1.0 / 3628800.0;
+    p = p * z + 1.0 / 362880.0;
+    p = p * z + 1.0 / 40320.0;
+    p = p * z + 1.0 / 5040.0;
+    p = p * z + 1.0 / 720.0;
+    p = p * z + 1.0 / 120.0;
+    p = p * z + 1.0 / 24.0;
+    p = p * z + 1.0 / 6.0;
+    p = p * z + 0.5;
+    p = p * z + 1.0;
+    p = p * z + 1.0;
+    const int64_t ni = std::bit_cast<int64_t>(t) - std::bit_cast<int64_t>(kMagic);
+    // 2^n in two factors so that n ∈ [−300, 300] stays a normal double.
+    const int64_t n1 = ni >> 1, n2 = ni - n1;
+    const double scale1 = std::bit_cast<double>(uint64_t(n1 + 1023) << 52);
+    const double scale2 = std::bit_cast<double>(uint64_t(n2 + 1023) << 52);
+    float r = float((p * scale1) * scale2);
+    const float special = x == 0.0f ? 0.0f : std::numeric_limits<float>::quiet_NaN();
+    r = x == std::numeric_limits<float>::infinity() ? x : r;
+    return x > 0.0f ? r : special;
+}
+
 // x^e, exact (and cheap) for the default e = 1.
 inline float Pow(float x, float e) {
-    return e == 1.0f ? x : std::pow(x, e);
+    if (e == 1.0f) return x;
+    if (!(e > 0.0f)) return std::pow(x, e);
+    return PowPositive(x, e);
+}
+
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define FLUORAY_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define FLUORAY_CLONES
+#endif
+
+// Steps 4–7 over a row of one channel, c already raised to Γ and l_k the Γ'd levels:
+// ToneMapPixel's operations in its order, one lane per pixel. Cloned per vector width
+// (the divisions dominate: 16 lanes on AVX-512); every clone does the same IEEE float
+// operations (no contraction: -ffp-contract=off), so results do not depend on the machine.
+FLUORAY_CLONES void ToneRow(float *o, const float *c, const float *l0, const float *l1,
+                            const float *l2, const float *l3, const float *l4, int n, float b,
+                            float hh) {
+    for (int x = 0; x < n; ++x) {
+        float v = c[x];
+        float rho0 = v / l0[x], rho1 = v / l1[x], rho2 = v / l2[x], rho3 = v / l3[x],
+              rho4 = v / l4[x];
+        v = b * v;
+        float rhoBar = 0.43f * rho0 + 0.26f * rho1 + 0.17f * rho2 + 0.10f * rho3 + 0.04f * rho4;
+        v = (1.0f - hh) * v + hh * rhoBar;
+        o[x] = (1.0f - hh) * v + hh * (v / (v + 1.0f));
+    }
 }
 
 bool AnyEqualization(const ToneParams &p) {
@@ -29,6 +111,23 @@ bool AnyEqualization(const ToneParams &p) {
 }
 
 }  // namespace
+
+float GammaPow(float x, float e) {
+    return Pow(x, e);
+}
+
+// One clone per vector width, picked at load time (ifunc): the double arithmetic of
+// PowPositive runs 8 lanes wide on AVX-512. Every clone does the same IEEE operations
+// (no contraction: -ffp-contract=off), so results do not depend on the machine.
+FLUORAY_CLONES void GammaPowRow(float *out, const float *in, int n, float e) {
+    if (e == 1.0f) {
+        for (int i = 0; i < n; ++i) out[i] = in[i];
+    } else if (!(e > 0.0f)) {
+        for (int i = 0; i < n; ++i) out[i] = std::pow(in[i], e);
+    } else {
+        for (int i = 0; i < n; ++i) out[i] = PowPositive(in[i], e);
+    }
+}
 
 glm::vec3 ToneMapPixel(glm::vec3 c, const glm::vec3 levels[5], const ToneParams &params) {
     glm::vec3 out;
@@ -86,18 +185,22 @@ bool ToneMapReference(Image &dst, const Image &src, const ToneParams &params, RO
     return true;
 }
 
-bool ToneMap(Image &dst, const Image &src, const ToneParams &params, ROI roi) {
+bool ToneMap(Image &dst, const Image &src, const ToneParams &params, ROI roi,
+             ToneMapWorkspace *workspace) {
     if (!WellFormed(src)) return false;
     const ROI r = ClipRoi(roi, src.width, src.height);
     const int w = src.width, h = src.height;
+    ToneMapWorkspace local;
+    ToneMapWorkspace &ws = workspace ? *workspace : local;
 
     // Without equalization the levels only enter as 0·ρ̄, so any finite c_k gives the same
     // result: skip the pyramid and use c_k = 1.
     const bool equalize = AnyEqualization(params);
-    std::vector<PyramidLevel> pyramid;
-    std::vector<std::vector<LinearTap>> columnTaps(kLevels);
+    std::vector<PyramidLevel> &pyramid = ws.pyramid;
+    std::vector<std::vector<LinearTap>> &columnTaps = ws.columnTaps;
+    columnTaps.resize(kLevels);
     if (equalize) {
-        pyramid = BuildPyramid(src, kLevels);
+        BuildPyramid(pyramid, src, kLevels);
         for (int k = 0; k < kLevels; ++k) {
             const PyramidLevel &level = pyramid[size_t(k) + 1];
             columnTaps[k].resize(size_t(w));
@@ -112,14 +215,15 @@ bool ToneMap(Image &dst, const Image &src, const ToneParams &params, ROI roi) {
     ParallelRows(r, [&](int y) {
         // THE SCHEDULE, per row: (1) each level is interpolated vertically once (the first
         // half of SampleLevel's arithmetic) into a small row; (2) per channel, the levels'
-        // horizontal mixes are gathered into plain arrays; (3) the formula runs over the
-        // row in a loop the compiler vectorises (the 15 divisions per pixel dominate the
-        // cost; 4-wide divps instead of divss). Every lane does ToneMapPixel's operations in
-        // ToneMapPixel's order, so the result is bit-identical to ToneMapReference.
-        // Measured (2 cores, 1024², H > 0, Γ = 1): per-pixel ToneMapPixel 30 ms CPU, this
-        // row form about 3× less.
-        std::vector<float> rows[kLevels], lv[kLevels];
-        std::vector<float> in(static_cast<size_t>(n)), out(static_cast<size_t>(n));
+        // horizontal mixes are gathered into plain arrays, and raised to Γ (GammaPowRow)
+        // unless Γ = 1; (3) the formula runs over the row in a loop the compiler vectorises
+        // (the 15 divisions per pixel dominate the cost; ToneRow runs 16 lanes on AVX-512).
+        // Every lane does ToneMapPixel's operations in ToneMapPixel's order (Pow is
+        // GammaPow in both), so the result is bit-identical to ToneMapReference.
+        // The row buffers are per thread and reused (no allocation per row).
+        thread_local std::vector<float> rows[kLevels], lv[kLevels], in, out;
+        in.resize(size_t(n));
+        out.resize(size_t(n));
         for (int k = 0; k < kLevels; ++k) {
             lv[k].assign(size_t(n), 1.0f);
             if (!equalize) continue;
@@ -131,6 +235,7 @@ bool ToneMap(Image &dst, const Image &src, const ToneParams &params, ROI roi) {
         }
         const float *s = &src.rgba[src.Index(r.x0, y) * 4];
         for (int ch = 0; ch < 3; ++ch) {
+            const float gamma = params.gamma[ch], hh = params.equalize[ch];
             if (equalize)
                 for (int k = 0; k < kLevels; ++k) {
                     const LinearTap *tx = &columnTaps[k][size_t(r.x0)];
@@ -139,40 +244,16 @@ bool ToneMap(Image &dst, const Image &src, const ToneParams &params, ROI roi) {
                     for (int x = 0; x < n; ++x)
                         l[x] = std::max(Mix(v[tx[x].i0 * 3 + ch], v[tx[x].i1 * 3 + ch], tx[x].f),
                                         kLevelFloor);
+                    GammaPowRow(l, l, n, gamma);
                 }
             for (int x = 0; x < n; ++x) in[size_t(x)] = s[size_t(x) * 4 + ch];
-            const float gamma = params.gamma[ch], hh = params.equalize[ch];
+            GammaPowRow(in.data(), in.data(), n, gamma);
             const float b = BrightnessRemap(params.brightness[ch]);
             const float *l0 = lv[0].data(), *l1 = lv[1].data(), *l2 = lv[2].data(),
                         *l3 = lv[3].data(), *l4 = lv[4].data();
-            float *o = out.data();
-            const float *c = in.data();
-            if (gamma == 1.0f) {
-                for (int x = 0; x < n; ++x) {
-                    float v = c[x];
-                    float rho0 = v / l0[x], rho1 = v / l1[x], rho2 = v / l2[x], rho3 = v / l3[x],
-                          rho4 = v / l4[x];
-                    v = b * v;
-                    float rhoBar =
-                        0.43f * rho0 + 0.26f * rho1 + 0.17f * rho2 + 0.10f * rho3 + 0.04f * rho4;
-                    v = (1.0f - hh) * v + hh * rhoBar;
-                    o[x] = (1.0f - hh) * v + hh * (v / (v + 1.0f));
-                }
-            } else {
-                for (int x = 0; x < n; ++x) {
-                    float v = std::pow(c[x], gamma);
-                    float rho0 = v / std::pow(l0[x], gamma), rho1 = v / std::pow(l1[x], gamma),
-                          rho2 = v / std::pow(l2[x], gamma), rho3 = v / std::pow(l3[x], gamma),
-                          rho4 = v / std::pow(l4[x], gamma);
-                    v = b * v;
-                    float rhoBar =
-                        0.43f * rho0 + 0.26f * rho1 + 0.17f * rho2 + 0.10f * rho3 + 0.04f * rho4;
-                    v = (1.0f - hh) * v + hh * rhoBar;
-                    o[x] = (1.0f - hh) * v + hh * (v / (v + 1.0f));
-                }
-            }
+            ToneRow(out.data(), in.data(), l0, l1, l2, l3, l4, n, b, hh);
             float *d = &dst.rgba[dst.Index(r.x0, y) * 4];
-            for (int x = 0; x < n; ++x) d[size_t(x) * 4 + ch] = o[x];
+            for (int x = 0; x < n; ++x) d[size_t(x) * 4 + ch] = out[size_t(x)];
         }
         for (int x = 0; x < n; ++x) {
             const size_t i = src.Index(r.x0 + x, y);

@@ -18,10 +18,13 @@
 //   Depth is carried through unchanged.
 #pragma once
 
+#include <vector>
+
 #include <glm/glm.hpp>
 
 #include "core/image.h"
 #include "core/tone_params.h"
+#include "imagespace/pyramid.h"
 
 namespace fluoray {
 
@@ -35,6 +38,30 @@ inline float BrightnessRemap(float b) {
     return 256.0f;
 }
 
+// x^e as every tone-mapping path computes it (the reference, the fused pass and the view
+// pass use this one function, so they stay bit-identical). e = 1 returns x itself. For
+// 0 < e ≠ 1: x > 0 finite goes through log2 and exp2 in double — log2 of the mantissa m in
+// [√½, √2] by the atanh series 2/ln2·(s + s³/3 + … + s¹¹/11), s = (m − 1)/(m + 1),
+// |s| ≤ 0.172 (truncation ≤ 3e-11 absolute), exp2 of the fraction f ∈ [−½, ½] by the
+// Taylor series of e^(f·ln2) to degree 10 (truncation ≤ 1e-12 relative) — then rounded to
+// float once. For e ≤ 10 (gamma ≥ 0.1) the double result is within 1e-9 relative of the
+// exact x^e, so the float is within half an ulp plus that (≤ 6.1e-8 relative) of it, and
+// within 1.2e-7 of std::pow, for results in the normal float range. x = 0 gives 0,
+// x = +∞ gives +∞, x < 0 or NaN give NaN (as std::pow for the non-integer exponents gamma
+// uses); results past the float range saturate to +∞ or 0. e ≤ 0 falls back to std::pow.
+// Branch-free, so loops over it vectorise; several times faster than std::pow.
+float GammaPow(float x, float e);
+// out[i] = GammaPow(in[i], e) for i < n; out may be in.
+void GammaPowRow(float *out, const float *in, int n, float e);
+
+// Buffers ToneMap can reuse from call to call (the pyramid levels: 4 MiB for a 1024²
+// frame, which costs page faults when allocated anew). Optional; results never depend on
+// what a workspace held before.
+struct ToneMapWorkspace {
+    std::vector<PyramidLevel> pyramid;
+    std::vector<std::vector<LinearTap>> columnTaps;
+};
+
 // Steps 2–7 for one pixel: c the stored colour, levels[k − 1] = c_k (already max'ed with
 // 0.001) for k = 1…5.
 glm::vec3 ToneMapPixel(glm::vec3 c, const glm::vec3 levels[5], const ToneParams &params);
@@ -42,7 +69,8 @@ glm::vec3 ToneMapPixel(glm::vec3 c, const glm::vec3 levels[5], const ToneParams 
 // The tone map, fused: pyramid levels are sampled row by row into small buffers and the
 // formula applied in the same pass; no full-resolution intermediate is written. Equal,
 // bit for bit, to ToneMapReference.
-bool ToneMap(Image &dst, const Image &src, const ToneParams &params, ROI roi = {});
+bool ToneMap(Image &dst, const Image &src, const ToneParams &params, ROI roi = {},
+             ToneMapWorkspace *workspace = nullptr);
 Image ToneMap(const Image &src, const ToneParams &params);
 
 // The readable whole-buffer version: build the pyramid, upsample each level 1…5 to a full

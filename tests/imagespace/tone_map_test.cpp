@@ -1,6 +1,7 @@
 // Tests of the 2D tone map (spec section 4) and the view-level pass.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -120,6 +121,58 @@ TEST(ToneMap, FusedEqualsReferenceBitwise) {
     EXPECT_TRUE(BitwiseEqual(fused, reference));
     // Some pixel actually changed.
     EXPECT_NE(fused.rgba[0], img.rgba[0]);
+}
+
+TEST(GammaPow, WithinOneMillionthOfStdPow) {
+    // Log-spaced x over the normal float range (and the tone map's [0.001, 1] densely),
+    // gamma exponents 1/G for G in the UI's 0.1..4. Compared against the double-precision
+    // pow so that the bound is the header's (≤ 6.1e-8 + rounding), far inside 1e-6.
+    const float exponents[] = {0.25f, 1.0f / 3.0f, 0.5f, 1.0f / 1.4f, 0.9f,
+                               1.1f,  2.0f,        2.2f, 10.0f};
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> logx(-20.0f, 20.0f), unit(0.001f, 1.0f);
+    double worst = 0.0;
+    for (float e : exponents)
+        for (int i = 0; i < 20000; ++i) {
+            const float x = i % 2 ? std::exp2(logx(rng)) : unit(rng);
+            const double exact = std::pow(double(x), double(e));
+            if (exact < 1e-37 || exact > 1e37) continue;  // outside the normal float range
+            const double rel = std::abs(double(GammaPow(x, e)) - exact) / exact;
+            worst = std::max(worst, rel);
+            ASSERT_LE(rel, 1e-6) << "x = " << x << ", e = " << e;
+            ASSERT_LE(std::abs(double(GammaPow(x, e)) - double(std::pow(x, e))) / exact, 1e-6);
+        }
+    EXPECT_LE(worst, 1.3e-7);  // about one float ulp
+}
+
+TEST(GammaPow, ExactAndSpecialValues) {
+    EXPECT_EQ(GammaPow(0.37f, 1.0f), 0.37f);  // e = 1 is the identity
+    EXPECT_EQ(GammaPow(1.0f, 0.7f), 1.0f);
+    EXPECT_EQ(GammaPow(4.0f, 0.5f), 2.0f);  // exact powers of two come out exact
+    EXPECT_EQ(GammaPow(0.25f, 2.0f), 0.0625f);
+    EXPECT_EQ(GammaPow(0.0f, 0.5f), 0.0f);
+    EXPECT_EQ(GammaPow(INFINITY, 0.5f), INFINITY);
+    EXPECT_TRUE(std::isnan(GammaPow(-1.0f, 0.5f)));
+    EXPECT_TRUE(std::isnan(GammaPow(NAN, 0.5f)));
+    EXPECT_EQ(GammaPow(1e30f, 10.0f), INFINITY);  // past the float range
+    EXPECT_EQ(GammaPow(1e-30f, 10.0f), 0.0f);
+    // A denormal input: (2^-140)^0.25 = 2^-35.
+    EXPECT_FLOAT_EQ(GammaPow(std::ldexp(1.0f, -140), 0.25f), std::ldexp(1.0f, -35));
+    // The row form is the scalar one.
+    float row[3] = {0.5f, 0.001f, 3.0f}, out[3];
+    GammaPowRow(out, row, 3, 0.45f);
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(out[i], GammaPow(row[i], 0.45f));
+}
+
+TEST(ToneMap, WorkspaceReuseDoesNotChangeResults) {
+    // A workspace filled by a bigger, different image gives the same bits as none.
+    ToneMapWorkspace ws;
+    ToneParams params(0.6f, 1.2f, 0.5f);
+    Image big = RandomImage(90, 70, 12), small = RandomImage(41, 23, 13), a, b;
+    ASSERT_TRUE(ToneMap(a, big, params, {}, &ws));
+    ASSERT_TRUE(ToneMap(a, small, params, {}, &ws));
+    ASSERT_TRUE(ToneMap(b, small, params));
+    EXPECT_TRUE(BitwiseEqual(a, b));
 }
 
 TEST(ToneMap, RoiWritesOnlyInside) {
