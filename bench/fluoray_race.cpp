@@ -3,9 +3,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <string>
 #include <vector>
+
+#include <hwy/targets.h>
 
 #include "bench/bench_volume.h"
 #include "bench/fluoray_race.h"
@@ -18,6 +22,12 @@ namespace fluoray {
 namespace {
 
 constexpr int kRaceImage = 1024;
+
+double ProcessCpuSeconds() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
 
 // The reference's sample count over the frame: the work a marcher without skipping does.
 double FrameSamples(const MarchContext &ctx) {
@@ -108,24 +118,38 @@ int RaceRender(const std::string &dir, RenderMode mode, Projection proj, int fra
     TransferFunction tf = BenchTransferFunction(mode);
     MarchSettings ms = BenchMarchSettings(mode);
     ms.reference = reference;
-    Camera cam = BenchCamera(v, proj, kRaceImage, kRaceImage);
+    // FLUORAY_RACE_IMAGE: another image side, for quick profiling (the race uses 1024).
+    int side = kRaceImage;
+    if (const char *e = std::getenv("FLUORAY_RACE_IMAGE")) side = std::max(1, std::atoi(e));
+    Camera cam = BenchCamera(v, proj, side, side);
     auto t0 = std::chrono::steady_clock::now();
     MacrocellGrid grid = BuildMacrocellGrid(v);
     double gridMs =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() * 1e3;
     FastMarchOptions fo;
     fo.grid = &grid;
-    std::vector<double> ms_;
+    std::vector<double> ms_, cpu_;
     ChannelImage img;
     for (int i = 0; i <= frames; ++i) {
         img = ChannelImage{};  // free the last frame first: one framebuffer at a time
         auto s = std::chrono::steady_clock::now();
+        double c = ProcessCpuSeconds();
         img = reference ? RenderChannel(v, tf, ms, cam) : RenderChannelFast(v, tf, ms, cam, fo);
         double e = std::chrono::duration<double>(std::chrono::steady_clock::now() - s).count();
-        if (i > 0) ms_.push_back(e * 1e3);  // frame 0 is the warm-up
+        if (i > 0) ms_.push_back(e * 1e3), cpu_.push_back((ProcessCpuSeconds() - c) * 1e3);
+    }
+    FastMarchStats stats;
+    if (!reference) {  // one more frame, counted, outside the timing
+        fo.stats = &stats;
+        img = ChannelImage{};
+        img = RenderChannelFast(v, tf, ms, cam, fo);
     }
     std::sort(ms_.begin(), ms_.end());
+    std::sort(cpu_.begin(), cpu_.end());
     double median = ms_[ms_.size() / 2];
+    // CPU time of all threads: what a frame costs, less disturbed by other load than
+    // the wall time (but not immune: a shared core's caches and SMT sibling still count).
+    double cpuMedian = cpu_[cpu_.size() / 2];
     double samples = FrameSamples(CommitMarch(v, tf, ms, cam));
 
     // 3. The picture over black, as VTK shows it (premultiplied rgb is that picture).
@@ -133,15 +157,16 @@ int RaceRender(const std::string &dir, RenderMode mode, Projection proj, int fra
                       (proj == Projection::Orthographic ? "ortho" : "persp") + ".png";
     WritePng(png, png, img.image, 8);
     std::printf(
-        "engine=%s mode=%s proj=%s ms=%.2f samples=%.0f grid_ms=%.2f peak_rss_mb=%.1f "
-        "volume_mb=%.1f framebuffer_mb=%.1f threads=%d png=%s\n",
+        "engine=%s mode=%s proj=%s ms=%.2f cpu_ms=%.2f samples=%.0f grid_ms=%.2f peak_rss_mb=%.1f "
+        "volume_mb=%.1f framebuffer_mb=%.1f threads=%d png=%s taken=%.0f cells=%.0f runs=%.0f\n",
         reference ? "fluoray-reference" : "fluoray", RenderModeName(mode),
-        proj == Projection::Orthographic ? "ortho" : "persp", median, samples, gridMs,
+        proj == Projection::Orthographic ? "ortho" : "persp", median, cpuMedian, samples, gridMs,
         double(PeakRssBytes()) / 1048576.0, double(v.bytes.size()) / 1048576.0,
         double(img.image.rgba.size() + img.image.depth.size() + img.maxValue.size() +
                img.attribute.size() + img.surfaceDepth.size()) *
             4.0 / 1048576.0,
-        ThreadCount(), png.c_str());
+        ThreadCount(), png.c_str(), double(stats.samplesTaken), double(stats.cellVisits),
+        double(stats.runs));
     return 0;
 }
 
@@ -150,6 +175,9 @@ int RaceRender(const std::string &dir, RenderMode mode, Projection proj, int fra
 
 int RaceMain(int argc, char **argv) {
     using namespace fluoray;
+    // FLUORAY_RACE_NO_AVX512: the AVX2 kernel instead, to compare targets (AVX2 measured
+    // 10-15% slower on this machine).
+    if (std::getenv("FLUORAY_RACE_NO_AVX512")) hwy::DisableTargets(HWY_AVX3 | HWY_AVX3_DL);
     std::string cmd = argv[1];
     if (cmd == "--race-write" && argc >= 3) {
         glm::ivec3 size{512, 512, 128};

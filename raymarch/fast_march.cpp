@@ -235,27 +235,40 @@ void MarchWalk(const FastContext &fc, const RaySetup &r, TileStats *st, Dead &&d
     }
     const float tLast = SampleT(r, r.samples - 1);
     int jNext = 0;  // samples before jNext are done (computed or certified)
+    // Live cells cost only the step: the certain interval is needed once a live stretch
+    // may hold a full run (its exit is past the t of sample jNext + kMaxSampleRun).
+    float tFlush = SampleT(r, kMaxSampleRun);
     while (jNext < r.samples) {
         if (st) ++st->cellVisits;
         size_t cell = w.Index();
         int jA, jB, axis;
         float tExit;
         int k = 1;
-        bool isDead = dead(cell, jNext);
-        if (isDead) k = radius(cell);
-        w.Certain(k, &jA, &jB, &axis, &tExit);
-        if (isDead && jA <= jB) {
-            if (jA > jNext) {
-                if (!SampleSpan(fc, r, jNext, jA, st, consume)) return;
-                jNext = jA;
+        if (dead(cell, jNext)) {
+            k = radius(cell);
+            w.Certain(k, &jA, &jB, &axis, &tExit);
+            if (jA <= jB) {
+                if (jA > jNext) {
+                    if (!SampleSpan(fc, r, jNext, jA, st, consume)) return;
+                    jNext = jA;
+                }
+                jNext = std::max(jNext, jB + 1);
+                tFlush = SampleT(r, jNext + kMaxSampleRun);
             }
-            jNext = std::max(jNext, jB + 1);
-        } else if (!isDead && jB - jNext >= kMaxSampleRun) {
-            // A long live stretch: compute what is certainly behind, so the ray's state
-            // (early termination, the MIP maximum) is current for the cells ahead.
-            int j1 = std::min(jB + 1, r.samples);
-            if (!SampleSpan(fc, r, jNext, j1, st, consume)) return;
-            jNext = j1;
+        } else {
+            axis = w.ExitAxis();
+            tExit = w.tNext[axis];
+            if (tExit > tFlush) {
+                // A long live stretch: compute what is certainly behind, so the ray's
+                // state (early termination, the MIP maximum) is current for the cells ahead.
+                w.Certain(1, &jA, &jB, &axis, &tExit);
+                int j1 = std::min(jB + 1, r.samples);
+                if (j1 - jNext >= kMaxSampleRun) {
+                    if (!SampleSpan(fc, r, jNext, j1, st, consume)) return;
+                    jNext = j1;
+                    tFlush = SampleT(r, jNext + kMaxSampleRun);
+                }
+            }
         }
         if (stop(jNext)) return;
         if (!(tExit <= tLast) || axis < 0) break;

@@ -121,6 +121,15 @@ std::vector<Scene> Scenes() {
     add("mip-invert-transparent", [](TransferFunction &tf, MarchSettings &ms) {
         ms.mode = RenderMode::Mip, tf.invert = true, tf.transparent = true;
     });
+    // Offset 0.25: every sample with v ≥ 0.25 reaches t = u, so a ray has many equal
+    // maxima; the first one must win although the fast marcher looks at a neighbour's
+    // maximum first, and the ray may stop once t = u (the bound of the whole volume).
+    add("mip-plateau", [](TransferFunction &tf, MarchSettings &ms) {
+        ms.mode = RenderMode::Mip, tf.offset = 0.25f;
+    });
+    add("cmip-z-plateau", [](TransferFunction &tf, MarchSettings &ms) {
+        ms.mode = RenderMode::Cmip, ms.colormapSource = ColormapSource::Z, tf.offset = 0.25f;
+    });
     for (ColormapSource src : {ColormapSource::Intensity, ColormapSource::X, ColormapSource::Y,
                                ColormapSource::Z, ColormapSource::Gradient})
         add(std::string("cmip-") + ColormapSourceName(src),
@@ -269,6 +278,46 @@ TEST(MacrocellGrid, ClassificationFollowsTheThresholds) {
     inv.invert = true;
     EXPECT_EQ(classify({200, 255}, inv), -kInfinity);
     EXPECT_NEAR(classify({100, 255}, inv), 1.0f - 100.0f / 255.0f, 1e-5);
+}
+
+TEST(MacrocellGrid, EmptyDistanceIsChebyshevToTheNearestLiveCell) {
+    // 12 × 5 × 3 cells, one live cell at (3, 2, 1): the distance of cell c is
+    // max(|cx − 3|, |cy − 2|, |cz − 1|), capped at kMaxEmptyDistance.
+    MacrocellGrid g;
+    g.cells = {12, 5, 3};
+    std::vector<float> vMax(12 * 5 * 3, -kInfinity);
+    vMax[g.Index(3, 2, 1)] = 0.5f;
+    std::vector<uint8_t> d = EmptyDistance(g, vMax);
+    EXPECT_EQ(d[g.Index(3, 2, 1)], 0);
+    EXPECT_EQ(d[g.Index(4, 2, 1)], 1);
+    EXPECT_EQ(d[g.Index(2, 0, 0)], 2);                   // max(1, 2, 1)
+    EXPECT_EQ(d[g.Index(9, 4, 2)], 6);                   // max(6, 2, 1)
+    EXPECT_EQ(d[g.Index(0, 4, 0)], 3);                   // max(3, 2, 1)
+    EXPECT_EQ(d[g.Index(11, 0, 0)], kMaxEmptyDistance);  // 8 = the cap
+    // A second live cell nearer to the far end.
+    vMax[g.Index(11, 4, 2)] = 0.1f;
+    d = EmptyDistance(g, vMax);
+    EXPECT_EQ(d[g.Index(9, 4, 2)], 2);
+    EXPECT_EQ(d[g.Index(7, 2, 1)], 4);  // max(4, 0, 0) from (3, 2, 1); max(4, 2, 1) from the other
+    // No live cell at all: every cell at the cap.
+    std::vector<float> none(12 * 5 * 3, -kInfinity);
+    for (uint8_t v : EmptyDistance(g, none)) ASSERT_EQ(v, kMaxEmptyDistance);
+}
+
+TEST(MacrocellGrid, MipBoundCoversTheCurve) {
+    // t = clamp(v/m, ε, u)^e. γ3 = 0.5 → e = 2, ε = 0, u = 0.9999; m = 0.5.
+    TransferFunctionConstants tf;
+    tf.e = 2.0f, tf.tMin = 0.0f, tf.tMax = 0.9999f, tf.offset = 0.5f;
+    std::vector<float> b = MipCellBound({-kInfinity, 0.25f, 0.0f, 3.0f}, tf);
+    EXPECT_EQ(b[0], -kInfinity);              // every sample rejected
+    EXPECT_GE(b[1], 0.25f);                   // (0.25/0.5)² = 0.25
+    EXPECT_LE(b[1], 0.25f * (1.0f + 1e-5f));  // only a few ulps above
+    EXPECT_GE(b[2], 0.0f);
+    EXPECT_LT(b[2], 1e-20f);
+    EXPECT_EQ(b[3], std::pow(0.9999f, 2.0f));  // the plateau: capped at u^e
+    // A soft ramp or a boundary makes v no bound on t: no skipping.
+    tf.w = 0.05f;
+    for (float v : MipCellBound({0.25f, -kInfinity}, tf)) EXPECT_EQ(v, kInfinity);
 }
 
 TEST(SampleRun, SimdKernelEqualsScalarKernel) {
