@@ -1,12 +1,16 @@
+// -fno-trapping-math for this file lets GCC if-convert ChunkSum's clamps into maxps/minps
+// and vectorise it. It only permits evaluating operations speculatively (no code here
+// reads the floating-point exception flags); every result is the same IEEE float.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC optimize("no-trapping-math")
+#endif
+
 #include "imagespace/shadow.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
+#include <cstring>
 
 #include "core/error.h"
 #include "imagespace/image_op.h"
@@ -67,8 +71,10 @@ bool Valid(const ChannelImage &src) {
 }
 
 // Step 2: window depth d (into `depth`), its central-difference gradient, strength and
-// direction, written to out[x + pitch·y] (out may point into a zero-padded grid).
-void ComputeSources(const ChannelImage &src, std::vector<float> &d, Source *out, size_t pitch) {
+// direction, written as planes q, nx, ny at [x + pitch·y] (they may point into a
+// zero-padded grid).
+void ComputeSources(const ChannelImage &src, std::vector<float> &d, float *q, float *nx, float *ny,
+                    size_t pitch) {
     const int w = src.image.width, h = src.image.height;
     const std::vector<float> &z = DepthOf(src);
     d.resize(src.image.PixelCount());
@@ -89,9 +95,46 @@ void ComputeSources(const ChannelImage &src, std::vector<float> &d, Source *out,
                 s.nx = gx / len;
                 s.ny = gy / len;
             }
-            out[size_t(x) + pitch * size_t(y)] = s;
+            const size_t o = size_t(x) + pitch * size_t(y);
+            q[o] = s.q;
+            nx[o] = s.nx;
+            ny[o] = s.ny;
         }
     });
+}
+
+// The lanes of the dense walk: neighbouring pixels of a row walked together.
+constexpr int kLanes = 16;
+
+// chunk[l] = the sum, in float, of the terms of taps [k0, k1) of the nearest-first list
+// for the kLanes pixels whose source planes start at q, nx, ny. Term's float operations
+// lane by lane, in Term's order (the compiler turns the comparisons into maxps/minps,
+// which return the same float, zeros included). Cloned per vector width (one AVX-512
+// register holds the 16 lanes); every clone does the same IEEE float operations (no
+// contraction: -ffp-contract=off), so results do not depend on the machine.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+__attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
+void ChunkSum(float *chunk, const int64_t *offset, const float *dirX, const float *dirY,
+              const float *dist, size_t k0, size_t k1, const float *q, const float *nx,
+              const float *ny, float density) {
+    // GCC vector extensions: 16 lanes, lowered to whatever registers the clone has.
+    typedef float Lanes __attribute__((vector_size(kLanes * sizeof(float))));
+    const Lanes zero = {}, one = zero + 1.0f, c07 = zero + 0.7f, dens = zero + density;
+    Lanes acc = {};
+    for (size_t k = k0; k < k1; ++k) {
+        const int64_t o = offset[k];
+        Lanes vq, vnx, vny;  // unaligned loads
+        std::memcpy(&vq, q + o, sizeof vq);
+        std::memcpy(&vnx, nx + o, sizeof vnx);
+        std::memcpy(&vny, ny + o, sizeof vny);
+        const Lanes a = dirX[k] * vnx + dirY[k] * vny;
+        Lanes wa = c07 - a;
+        wa = wa > zero ? wa : zero;
+        wa = wa < one ? wa : one;
+        acc += ((dens * wa) * vq) * dist[k];
+    }
+    std::memcpy(chunk, &acc, sizeof acc);
 }
 
 ShadowField MakeField(const ChannelImage &src, const ShadowParams &params) {
@@ -138,9 +181,8 @@ bool ShadowLiteral(std::vector<float> &shade, const ChannelImage &src, const Sha
     if (!Valid(src)) return false;
     const ShadowField f = MakeField(src, params);
     const int w = f.width, h = f.height;
-    std::vector<float> depth;
-    std::vector<Source> sources(src.image.PixelCount());
-    ComputeSources(src, depth, sources.data(), size_t(w));
+    std::vector<float> depth, q(src.image.PixelCount()), nx(q.size()), ny(q.size());
+    ComputeSources(src, depth, q.data(), nx.data(), ny.data(), size_t(w));
     shade.assign(src.image.PixelCount(), 1.0f);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
@@ -150,7 +192,8 @@ bool ShadowLiteral(std::vector<float> &shade, const ChannelImage &src, const Sha
             for (const Tap &t : f.taps) {
                 const int sx = x + t.i, sy = y + t.j;
                 if (sx < 0 || sx >= w || sy < 0 || sy >= h) continue;  // outside: nothing
-                const Source &s = sources[size_t(sx) + size_t(w) * sy];
+                const size_t o = size_t(sx) + size_t(w) * sy;
+                const Source s{q[o], nx[o], ny[o]};
                 if (s.q == 0.0f) continue;  // term 0
                 sum += double(Term(f.density, t, s));
             }
@@ -169,17 +212,26 @@ bool Shadow(std::vector<float> &shade, const ChannelImage &src, const ShadowPara
     ShadowWorkspace local;
     ShadowWorkspace &ws = workspace ? *workspace : local;
 
-    // THE DATA: the sources in a zero-padded grid (so taps need no bounds checks), and per
-    // column the rows holding a source (q > 0), with prefix counts: count[y·W + x] is the
-    // number of sources in column x above row y.
-    // The right margin has room for the eight-lane walk's last group reading past x = W − 1.
-    constexpr int kLanes = 8;
+    // THE DATA: the sources as three planes q, nx, ny in a zero-padded grid (so taps need
+    // no bounds checks), and per column the rows holding a source (q > 0), with prefix
+    // counts: count[y·W + x] is the number of sources in column x above row y.
+    // The right margin has room for the lanes of the dense walk's last group reading past
+    // x = W − 1. Only the margins are cleared: ComputeSources writes every inner element.
     const int pw = w + kSide + kLanes, ph = h + kSide;
-    ws.sources.assign(size_t(pw) * ph, Source{});
-    const Source *padded = ws.sources.data();
-    ComputeSources(src, ws.depth, ws.sources.data() + kRadius + size_t(pw) * kRadius, size_t(pw));
-    auto at = [&](int x, int y) -> const Source & {
-        return padded[size_t(x + kRadius) + size_t(pw) * size_t(y + kRadius)];
+    const size_t padded = size_t(pw) * ph, inner = size_t(kRadius) + size_t(pw) * kRadius;
+    for (std::vector<float> *plane : {&ws.q, &ws.nx, &ws.ny}) {
+        plane->resize(padded);
+        float *pl = plane->data();
+        std::fill(pl, pl + inner, 0.0f);  // top margin and the first row's left margin
+        for (int y = 0; y < h; ++y)       // right margin of row y and left margin of y + 1
+            std::fill(pl + inner + size_t(pw) * y + w, pl + inner + size_t(pw) * (y + 1), 0.0f);
+        std::fill(pl + inner + size_t(pw) * h, pl + padded, 0.0f);  // bottom margin
+    }
+    ComputeSources(src, ws.depth, ws.q.data() + inner, ws.nx.data() + inner, ws.ny.data() + inner,
+                   size_t(pw));
+    auto at = [&](int x, int y) -> Source {
+        const size_t o = inner + size_t(x) + size_t(pw) * size_t(y);
+        return Source{ws.q[o], ws.nx[o], ws.ny[o]};
     };
     ws.count.assign(size_t(h + 1) * w, 0);
     std::vector<uint32_t> &count = ws.count;
@@ -220,58 +272,12 @@ bool Shadow(std::vector<float> &shade, const ChannelImage &src, const ShadowPara
     // nearest first until Σ ≥ 1, which in a dense edge region comes after a few rings.
     // Measured (bench/imagespace_bench.cpp, dome frame 1024², every covered pixel dense,
     // process CPU time on the shared 2-core VM): one pixel at a time, 2.1 ns per tap, 480 ms;
-    // eight SSE2 lanes 190 ms. The sparse limit (48) was picked from 48/150/400 on the
-    // dome and plate frames (differences of a few per cent).
+    // eight SSE2 lanes 190 ms; 16 lanes (AVX-512 clone) and the planes written directly
+    // (no 14 MB array of structs per call) 46 ms, flat plates 308 → 158 ms. The sparse limit (48)
+    // was picked from 48/150/400 on the dome and plate frames (differences of a few per cent).
     constexpr int kSparseLimit = 48;
     constexpr size_t kChunk = 64;
-    // The sources again as three planes for the eight-lane walk.
-    ws.q.resize(ws.sources.size());
-    ws.nx.resize(ws.sources.size());
-    ws.ny.resize(ws.sources.size());
-    for (size_t i = 0; i < ws.sources.size(); ++i) {
-        ws.q[i] = ws.sources[i].q;
-        ws.nx[i] = ws.sources[i].nx;
-        ws.ny[i] = ws.sources[i].ny;
-    }
     const float density = f.density, darkness = params.darkness;
-    // chunk[l] += the terms of taps [k0, k1) for the eight pixels whose planes start at q,
-    // nx, ny. The SSE2 form does Term's float operations lane by lane (maxps/minps return
-    // the same float as Term's comparisons, zeros included), so both forms are identical.
-    auto ChunkSum = [&](float *chunk, size_t k0, size_t k1, const float *q, const float *nx,
-                        const float *ny) {
-#if defined(__SSE2__)
-        __m128 acc0 = _mm_setzero_ps(), acc1 = _mm_setzero_ps();
-        const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f), c07 = _mm_set1_ps(0.7f),
-                     dens = _mm_set1_ps(density);
-        for (size_t k = k0; k < k1; ++k) {
-            const int64_t o = nearOffset[k];
-            const __m128 dx = _mm_set1_ps(nearDirX[k]), dy = _mm_set1_ps(nearDirY[k]),
-                         wd = _mm_set1_ps(nearDist[k]);
-            for (int half = 0; half < 2; ++half) {
-                const int64_t oo = o + 4 * half;
-                const __m128 a = _mm_add_ps(_mm_mul_ps(dx, _mm_loadu_ps(nx + oo)),
-                                            _mm_mul_ps(dy, _mm_loadu_ps(ny + oo)));
-                __m128 wa = _mm_sub_ps(c07, a);
-                wa = _mm_min_ps(_mm_max_ps(wa, zero), one);
-                const __m128 t =
-                    _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(dens, wa), _mm_loadu_ps(q + oo)), wd);
-                if (half == 0)
-                    acc0 = _mm_add_ps(acc0, t);
-                else
-                    acc1 = _mm_add_ps(acc1, t);
-            }
-        }
-        _mm_storeu_ps(chunk, acc0);
-        _mm_storeu_ps(chunk + 4, acc1);
-#else
-        for (size_t k = k0; k < k1; ++k) {
-            const int64_t o = nearOffset[k];
-            for (int l = 0; l < kLanes; ++l)
-                chunk[l] += Term(density, nearDirX[k], nearDirY[k], nearDist[k], q[o + l],
-                                 nx[o + l], ny[o + l]);
-        }
-#endif
-    };
     imagespace::ParallelRows(ROI{0, w, 0, h}, [&](int y) {
         const int y0 = std::max(y - kRadius, 0), y1 = std::min(y + kRadius, h);
         const uint32_t *c0 = &count[size_t(y0) * w], *c1 = &count[size_t(y1) * w];
@@ -300,14 +306,14 @@ bool Shadow(std::vector<float> &shade, const ChannelImage &src, const ShadowPara
                     }
                 }
             } else {
-                dense[size_t(x)] = 1;  // done below, eight pixels at a time
+                dense[size_t(x)] = 1;  // done below, kLanes pixels at a time
                 continue;
             }
             shade[p] = Shade(sum, darkness);
         }
 
-        // The dense walk, eight neighbouring pixels at once so every tap reads eight
-        // consecutive sources (the loop over lanes vectorises). Taps go nearest first in
+        // The dense walk, kLanes neighbouring pixels at once so every tap reads kLanes
+        // consecutive sources (ChunkSum's loop over lanes vectorises). Taps go nearest first in
         // chunks of kChunk; each chunk is summed in float, then added to the lane's double
         // total, and the walk stops once every dense lane has Σ ≥ 1 (terms are ≥ 0, so the
         // clamped Σ is then exact). A float sum of 64 non-negative terms is within 63·2^−24
@@ -325,7 +331,8 @@ bool Shadow(std::vector<float> &shade, const ChannelImage &src, const ShadowPara
             while (k < nearOffset.size()) {
                 float chunk[kLanes] = {};
                 const size_t end = std::min(k + kChunk, nearOffset.size());
-                ChunkSum(chunk, k, end, qRow + x0, nxRow + x0, nyRow + x0);
+                ChunkSum(chunk, nearOffset.data(), nearDirX.data(), nearDirY.data(),
+                         nearDist.data(), k, end, qRow + x0, nxRow + x0, nyRow + x0, density);
                 k = end;
                 bool done = true;
                 for (int l = 0; l < kLanes; ++l) {

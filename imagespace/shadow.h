@@ -57,11 +57,10 @@ struct ShadowSource {
 // page faults (about 6 µs per 4 KiB page on the development VM, 20 ms for a 1024² frame's
 // buffers). Optional; results never depend on what a workspace held before.
 struct ShadowWorkspace {
-    std::vector<float> depth;           // window depth, W·H
-    std::vector<ShadowSource> sources;  // zero-padded by the window radius on each side
-    std::vector<uint32_t> count;        // per-column prefix counts of sources
-    std::vector<int> rows;              // per column, the rows holding a source
-    std::vector<float> q, nx, ny;       // the padded sources as planes
+    std::vector<float> depth;      // window depth, W·H
+    std::vector<uint32_t> count;   // per-column prefix counts of sources
+    std::vector<int> rows;         // per column, the rows holding a source
+    std::vector<float> q, nx, ny;  // the sources as planes, zero-padded around the image
 };
 
 // Window depth of eye depth z (see above).
@@ -72,9 +71,10 @@ bool ShadowLiteral(std::vector<float> &shade, const ChannelImage &src, const Sha
 
 // The same result, cheaper: each pixel counts the sources (q > 0) in its window from
 // per-column prefix counts. With few sources (≤ 48) it visits only those, in the literal's
-// order, summing in double like the literal (bit-identical Σ). With many, eight neighbouring
-// pixels walk the taps together (SSE2 when available), nearest first, in chunks of 64 taps
-// summed in float and added to a double total, stopping once all eight have Σ ≥ 1 (every
+// order, summing in double like the literal (bit-identical Σ). With many, 16 neighbouring
+// pixels walk the taps together (16 SIMD lanes: one AVX-512 register, two AVX2 or four
+// SSE2 ones, picked at load time), nearest first, in chunks of 64 taps
+// summed in float and added to a double total, stopping once all 16 have Σ ≥ 1 (every
 // term is ≥ 0, so the clamped Σ is then exact). A float sum of 64 non-negative terms is
 // within 63·2^−24 ≈ 3.8e-6 of exact relative to the sum, so the shade is within
 // 3.8e-6·darkness of ShadowLiteral's: under the 1e-5 the tests require. Deterministic for
