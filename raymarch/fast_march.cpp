@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <mutex>
 
 #include "core/parallel.h"
@@ -351,12 +350,8 @@ PixelResult FastDvr(const Ray &ray, const FastContext &fc, const RaySetup &r, Ti
     return out;
 }
 
-// Samples looked at around a hint (the maximum of the neighbouring pixel) before the
-// ordered walk: one vector of the kernel.
-constexpr int kMipHintSamples = 16;
-
 template <typename T>
-PixelResult FastMip(const FastContext &fc, const RaySetup &r, TileStats *st, float *hintT) {
+PixelResult FastMip(const FastContext &fc, const RaySetup &r, TileStats *st) {
     const MarchContext &ctx = fc.march;
     const VoxelGrid<T> grid(*ctx.volume);
     const TransferFunctionConstants &tf = ctx.tf;
@@ -364,69 +359,50 @@ PixelResult FastMip(const FastContext &fc, const RaySetup &r, TileStats *st, flo
     const bool cmip = ctx.settings.mode == RenderMode::Cmip;
     PixelResult out;
     glm::vec4 mx(0.0f);
-    // The reference keeps the first sample of largest t (tt > best from best = 0). Here
-    // samples may be looked at twice and out of order, so the rule is stated for any
-    // order: a larger t wins, and an equal t (above 0) wins if it comes earlier (bestJ).
-    // The result is the reference's once every sample that can be the first maximum has
-    // been looked at, and mx, the per-component maximum colour, is the colour of that
-    // sample (the colour is monotone in t).
     float best = 0.0f, bestV = 0.0f, bestT = 0.0f;
-    int bestJ = std::numeric_limits<int>::max();
     glm::vec3 bestP(0.0f);
-    // t = clamp(v/m, ε, u)^e is monotone in v: a sample with v ≤ vBest has t ≤ best, so
-    // it changes nothing if it comes after bestJ (or best is still 0: then v ≤ 0 and
-    // t = 0 when ε = 0). While a surface depth is still wanted, every sample is looked at.
+    // t = clamp(v/m, ε, u)^e is monotone in v, and the sample colour is monotone in t:
+    // a sample whose v is at most the current maximum's v can change neither the maximum
+    // (ties keep the first) nor the per-component maximum colour. Before any maximum,
+    // v ≤ 0 gives t = 0 when ε = 0 (nothing either). While a surface depth is still
+    // wanted, every sample is looked at.
     float vBest = tf.tMin > 0.0f ? -kInfinity : 0.0f;
     const bool wantSurface = ctx.settings.surfaceDepth;
     auto pending = [&] { return wantSurface && out.surfaceDepth == kInfinity; };
-    auto look = [&](int j0, int count, const float *xs, glm::vec2 xRange, bool ordered) {
+    auto look = [&](int j0, int count, const float *xs, glm::vec2 xRange) {
         glm::vec2 v = ScaledRange(tf, xRange);
-        if (AllRejected(tf, v.x, v.y)) return true;
-        if (!(ordered && pending()) && v.y <= vBest && (best == 0.0f || j0 > bestJ)) return true;
+        float below = pending() ? -kInfinity : vBest;
+        if (v.y <= below || AllRejected(tf, v.x, v.y)) return true;
         for (int k = 0; k < count; ++k) {
             const float x = xs[k];
-            const int j = j0 + k;
             float v0 = tf.invert ? 1.0f - tf.s * x : tf.s * x;
-            if (v0 <= vBest && (best == 0.0f || j > bestJ) && !(ordered && pending())) continue;
+            if (v0 <= below) continue;
             // From here on, the reference's loop body (integrator.cpp, IntegrateMip).
+            const int j = j0 + k;
             float vv, tt;
             if (!Evaluate(tf, x, 0.0f, &vv, &tt)) continue;
             float t = SampleT(r, j);
             glm::vec4 c = SampleColor(tf, tt);
             mx = glm::max(mx, c);
-            if (ordered && pending() && tt * tt * tf.alpha >= 0.05f)
+            if (pending() && tt * tt * tf.alpha >= 0.05f) {
                 out.surfaceDepth = r.depth0 + t * r.depthPerT;
-            if (tt > best || (tt == best && tt > 0.0f && j < bestJ)) {
-                best = tt, bestV = vv, bestT = t, bestP = r.oIndex + t * r.dIndex, bestJ = j;
+                below = vBest;
+            }
+            if (tt > best) {
+                best = tt, bestV = vv, bestT = t, bestP = r.oIndex + t * r.dIndex;
                 vBest = v0;
+                below = pending() ? -kInfinity : vBest;
             }
         }
         return true;
     };
-    // 1. A first lower bound on the ray's maximum, where the neighbour found its own.
-    if (hintT && *hintT < kInfinity) {
-        int jh = int(std::clamp((*hintT - r.t0) / r.dt - 0.5f, 0.0f, float(r.samples - 1)));
-        int j0 = std::clamp(jh - kMipHintSamples / 2, 0, std::max(r.samples - kMipHintSamples, 0));
-        SampleSpan(
-            fc, r, j0, std::min(j0 + kMipHintSamples, r.samples), st,
-            [&](int a, int n, const float *xs, glm::vec2 xr) { return look(a, n, xs, xr, false); });
-    }
-    // 2. The ordered walk: a cell is skipped when its bound on t is below the maximum,
-    // or equal to it and after the first maximum; the ray ends once the maximum reaches
-    // the bound of the whole volume.
-    auto dead = [&](size_t cell, int jNext) {
-        if (pending()) return false;
-        float b = fc.tBound[cell];
-        return b < best || (b <= best && (best == 0.0f || bestJ < jNext));
-    };
+    // The ordered walk: once the surface depth (if wanted) is found, a cell is skipped
+    // when its bound on t is at most the maximum (ties keep the first sample), and the
+    // ray ends once the maximum reaches the bound of the whole volume.
+    auto dead = [&](size_t cell, int) { return !pending() && fc.tBound[cell] <= best; };
     auto radius = [](size_t) { return 1; };
-    auto stop = [&](int jNext) {
-        return !pending() && best > 0.0f && best >= fc.tBoundMax && bestJ < jNext;
-    };
-    MarchWalk(fc, r, st, dead, radius, stop, [&](int a, int n, const float *xs, glm::vec2 xr) {
-        return look(a, n, xs, xr, true);
-    });
-    if (hintT) *hintT = best > 0.0f ? bestT : kInfinity;
+    auto stop = [&](int) { return !pending() && best > 0.0f && best >= fc.tBoundMax; };
+    MarchWalk(fc, r, st, dead, radius, stop, look);
     out.rgba = mx;
     if (best > 0.0f) {
         out.maxValue = best;
@@ -459,11 +435,11 @@ PixelResult FastMip(const FastContext &fc, const RaySetup &r, TileStats *st, flo
 }
 
 template <typename T>
-PixelResult IntegrateFast(const Ray &ray, const FastContext &fc, TileStats *st, float *hintT) {
+PixelResult IntegrateFast(const Ray &ray, const FastContext &fc, TileStats *st) {
     RaySetup r = SetupRay(ray, fc.march);
     if (!r.hit) return PixelResult{};
     if (fc.dvr) return FastDvr<T>(ray, fc, r, st);
-    return FastMip<T>(fc, r, st, hintT);
+    return FastMip<T>(fc, r, st);
 }
 
 template <typename T>
@@ -471,19 +447,10 @@ void RenderTileFast(const FastContext &fc, ROI tile, ChannelImage *out, TileStat
     Image &img = out->image;
     const bool mipData = out->HasMipData();
     const bool surface = !out->surfaceDepth.empty();
-    // MIP: the t of the maximum of the pixel to the left (or above, at a row's start)
-    // seeds the next ray's maximum. Only speed depends on it, never the image, and the
-    // tile is one thread's, in a fixed order.
-    float hints[kTileSize];
-    std::fill(hints, hints + kTileSize, kInfinity);
-    for (int y = tile.y0; y < tile.y1; ++y) {
-        float left = kInfinity;
+    for (int y = tile.y0; y < tile.y1; ++y)
         for (int x = tile.x0; x < tile.x1; ++x) {
             Ray ray = fc.march.camera.GenerateRay(x + 0.5, y + 0.5);
-            float &above = hints[(x - tile.x0) % kTileSize];
-            float hint = left < kInfinity ? left : above;
-            PixelResult px = IntegrateFast<T>(ray, fc, st, &hint);
-            left = above = hint;
+            PixelResult px = IntegrateFast<T>(ray, fc, st);
             size_t i = img.Index(x, y);
             img.SetPixel(x, y, px.rgba);
             img.depth[i] = px.depth;
@@ -493,7 +460,6 @@ void RenderTileFast(const FastContext &fc, ROI tile, ChannelImage *out, TileStat
             }
             if (surface) out->surfaceDepth[i] = px.surfaceDepth;
         }
-    }
 }
 
 }  // namespace
