@@ -106,6 +106,14 @@ FLUORAY_CLONES void ToneRow(float *o, const float *c, const float *l0, const flo
     }
 }
 
+// The second half of SampleLevel's arithmetic for one channel of a row, then step 1's
+// floor: l[x] = max(Mix(v[i0[x]], v[i1[x]], f[x]), 0.001), v the vertically interpolated
+// level row offset to the channel. Cloned so AVX2/AVX-512 use vector gathers.
+FLUORAY_CLONES void LevelRow(float *l, const float *v, const int *i0, const int *i1, const float *f,
+                             int n) {
+    for (int x = 0; x < n; ++x) l[x] = std::max(Mix(v[i0[x]], v[i1[x]], f[x]), kLevelFloor);
+}
+
 bool AnyEqualization(const ToneParams &p) {
     return p.equalize.r != 0.0f || p.equalize.g != 0.0f || p.equalize.b != 0.0f;
 }
@@ -197,14 +205,22 @@ bool ToneMap(Image &dst, const Image &src, const ToneParams &params, ROI roi,
     // result: skip the pyramid and use c_k = 1.
     const bool equalize = AnyEqualization(params);
     std::vector<PyramidLevel> &pyramid = ws.pyramid;
-    std::vector<std::vector<LinearTap>> &columnTaps = ws.columnTaps;
-    columnTaps.resize(kLevels);
+    ws.tapI0.resize(kLevels);
+    ws.tapI1.resize(kLevels);
+    ws.tapF.resize(kLevels);
     if (equalize) {
         BuildPyramid(pyramid, src, kLevels);
         for (int k = 0; k < kLevels; ++k) {
             const PyramidLevel &level = pyramid[size_t(k) + 1];
-            columnTaps[k].resize(size_t(w));
-            for (int x = 0; x < w; ++x) columnTaps[k][x] = LevelTap(x, w, level.width);
+            ws.tapI0[k].resize(size_t(w));
+            ws.tapI1[k].resize(size_t(w));
+            ws.tapF[k].resize(size_t(w));
+            for (int x = 0; x < w; ++x) {
+                const LinearTap t = LevelTap(x, w, level.width);
+                ws.tapI0[k][x] = 3 * t.i0;
+                ws.tapI1[k][x] = 3 * t.i1;
+                ws.tapF[k][x] = t.f;
+            }
         }
     }
 
@@ -225,8 +241,11 @@ bool ToneMap(Image &dst, const Image &src, const ToneParams &params, ROI roi,
         in.resize(size_t(n));
         out.resize(size_t(n));
         for (int k = 0; k < kLevels; ++k) {
-            lv[k].assign(size_t(n), 1.0f);
-            if (!equalize) continue;
+            if (!equalize) {
+                lv[k].assign(size_t(n), 1.0f);
+                continue;
+            }
+            lv[k].resize(size_t(n));
             const PyramidLevel &level = pyramid[size_t(k) + 1];
             LinearTap ty = LevelTap(y, h, level.height);
             const float *r0 = level.Row(ty.i0), *r1 = level.Row(ty.i1);
@@ -238,12 +257,10 @@ bool ToneMap(Image &dst, const Image &src, const ToneParams &params, ROI roi,
             const float gamma = params.gamma[ch], hh = params.equalize[ch];
             if (equalize)
                 for (int k = 0; k < kLevels; ++k) {
-                    const LinearTap *tx = &columnTaps[k][size_t(r.x0)];
-                    const float *v = rows[k].data();
+                    const size_t x0 = size_t(r.x0);
+                    LevelRow(lv[k].data(), rows[k].data() + ch, ws.tapI0[k].data() + x0,
+                             ws.tapI1[k].data() + x0, ws.tapF[k].data() + x0, n);
                     float *l = lv[k].data();
-                    for (int x = 0; x < n; ++x)
-                        l[x] = std::max(Mix(v[tx[x].i0 * 3 + ch], v[tx[x].i1 * 3 + ch], tx[x].f),
-                                        kLevelFloor);
                     GammaPowRow(l, l, n, gamma);
                 }
             for (int x = 0; x < n; ++x) in[size_t(x)] = s[size_t(x) * 4 + ch];

@@ -59,7 +59,10 @@ void GammaPowRow(float *out, const float *in, int n, float e);
 // what a workspace held before.
 struct ToneMapWorkspace {
     std::vector<PyramidLevel> pyramid;
-    std::vector<std::vector<LinearTap>> columnTaps;
+    // Per level, the horizontal taps of every column as planes (i0, i1 as RGB offsets,
+    // i.e. 3·index, and the weight f), so the row loop can use vector gathers.
+    std::vector<std::vector<int>> tapI0, tapI1;
+    std::vector<std::vector<float>> tapF;
 };
 
 // Steps 2–7 for one pixel: c the stored colour, levels[k − 1] = c_k (already max'ed with
