@@ -23,6 +23,7 @@ PACKAGES=(
   libhwy-dev                 # Highway: SIMD with run-time dispatch
   libpugixml-dev             # OME-XML, CZI metadata
   libgtest-dev libbenchmark-dev  # tests and benchmarks
+  ffmpeg                     # MP4 output of `fluoray movie` (raw frames piped in)
 )
 
 install_deps() {
