@@ -73,13 +73,15 @@ bool Valid(const ChannelImage &src) {
 // Step 2: window depth d (into `depth`), its central-difference gradient, strength and
 // direction, written as planes q, nx, ny at [x + pitch·y] (they may point into a
 // zero-padded grid).
-void ComputeSources(const ChannelImage &src, std::vector<float> &d, float *q, float *nx, float *ny,
-                    size_t pitch) {
+void ComputeSources(const ChannelImage &src, const ShadowParams &params, std::vector<float> &d,
+                    float *q, float *nx, float *ny, size_t pitch) {
     const int w = src.image.width, h = src.image.height;
     const std::vector<float> &z = DepthOf(src);
+    const float depthFar =
+        params.depthRange > 0.0f ? src.depthNear + params.depthRange : src.depthFar;
     d.resize(src.image.PixelCount());
     for (size_t p = 0; p < d.size(); ++p)
-        d[p] = WindowDepth(z[p], src.depthNear, src.depthFar, src.orthographic);
+        d[p] = WindowDepth(z[p], src.depthNear, depthFar, src.orthographic);
     const float k = src.orthographic ? 1e6f : 2e10f;
     imagespace::ParallelRows(ROI{0, w, 0, h}, [&](int y) {
         const int ym = std::max(y - 1, 0), yp = std::min(y + 1, h - 1);
@@ -182,7 +184,7 @@ bool ShadowLiteral(std::vector<float> &shade, const ChannelImage &src, const Sha
     const ShadowField f = MakeField(src, params);
     const int w = f.width, h = f.height;
     std::vector<float> depth, q(src.image.PixelCount()), nx(q.size()), ny(q.size());
-    ComputeSources(src, depth, q.data(), nx.data(), ny.data(), size_t(w));
+    ComputeSources(src, params, depth, q.data(), nx.data(), ny.data(), size_t(w));
     shade.assign(src.image.PixelCount(), 1.0f);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
@@ -227,8 +229,8 @@ bool Shadow(std::vector<float> &shade, const ChannelImage &src, const ShadowPara
             std::fill(pl + inner + size_t(pw) * y + w, pl + inner + size_t(pw) * (y + 1), 0.0f);
         std::fill(pl + inner + size_t(pw) * h, pl + padded, 0.0f);  // bottom margin
     }
-    ComputeSources(src, ws.depth, ws.q.data() + inner, ws.nx.data() + inner, ws.ny.data() + inner,
-                   size_t(pw));
+    ComputeSources(src, params, ws.depth, ws.q.data() + inner, ws.nx.data() + inner,
+                   ws.ny.data() + inner, size_t(pw));
     auto at = [&](int x, int y) -> Source {
         const size_t o = inner + size_t(x) + size_t(pw) * size_t(y);
         return Source{ws.q[o], ws.nx[o], ws.ny[o]};

@@ -4,7 +4,8 @@
 // The filter, per pixel p (the spec's steps 2–3; the literal code is ShadowLiteral):
 // - Depth d is in WINDOW-depth units, as in FluoRender's depth buffer. The ChannelImage
 //   holds eye depth z in world units (surfaceDepth, the spec's step 1 depth; image.depth
-//   when surfaceDepth is empty), converted with its depthNear n / depthFar f:
+//   when surfaceDepth is empty), converted with its depthNear n / depthFar f (or
+//   f = n + ShadowParams::depthRange when that is > 0):
 //   orthographic d = (z − n)/(f − n); perspective d = f(z − n)/(z(f − n)) (the GL depth
 //   of an eye depth z). Pixels with infinite depth (no sample) get d = 1. d is clamped
 //   to [0, 1] like a depth buffer; a degenerate range (f ≤ n) makes d = 1 everywhere.
@@ -45,6 +46,14 @@ namespace fluoray {
 struct ShadowParams {
     float darkness = 0.67f;  // the shadow intensity, UI 0–1 ([C] default 0.67)
     float zoom = 1.0f;       // the view's zoom factor
+    // far − near of the depth buffer d is measured in (world units); 0: the ChannelImage's
+    // own depthFar − depthNear. K = 1e6 is tuned to FluoRender's depth buffer, whose range
+    // is far wider than the object (orthographic: near = −far/100, far = 100·radius, see
+    // core/fluorender_camera.h, i.e. 101·radius). The marcher's near/far hug the clip box,
+    // so every d step is ~50× larger, q ~2500× larger, and q saturates on any sloped
+    // surface: the whole surface darkens by `darkness` instead of only behind depth edges.
+    // Pass 101·radius here to see FluoRender's shadows (docs/imagespace.md).
+    float depthRange = 0.0f;
 };
 
 // What the filter reads at a neighbour: its strength q and unit depth gradient ∇̂d

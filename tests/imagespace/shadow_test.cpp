@@ -165,6 +165,33 @@ TEST(Shadow, FastEqualsLiteral) {
     }
 }
 
+TEST(Shadow, DepthRangeRescalesWindowDepth) {
+    // A ramp z = x/4 (eye depth, world units) at near 0: with the image's range [0, 100],
+    // central differences give |∇d| = 0.5/100 = 0.005, q = 25e-6·1e6 = 25 → 1 (saturated);
+    // with depthRange 1000, |∇d| = 0.0005 and q = 0.25. The second must equal the first
+    // with z scaled by 1/10 (d is the same), and be lighter (smaller q, same directions).
+    const int w = 40, h = 30;
+    ChannelImage ramp = Flat(w, h, 0.0f), scaled = Flat(w, h, 0.0f);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            ramp.image.depth[size_t(x) + size_t(w) * y] = float(x) / 4.0f;
+            scaled.image.depth[size_t(x) + size_t(w) * y] = float(x) / 40.0f;
+        }
+    ShadowParams wide;
+    wide.depthRange = 1000.0f;
+    std::vector<float> tight, rescaled, reference, literal;
+    ASSERT_TRUE(Shadow(tight, ramp, ShadowParams()));
+    ASSERT_TRUE(Shadow(rescaled, ramp, wide));
+    ASSERT_TRUE(Shadow(reference, scaled, ShadowParams()));
+    ASSERT_TRUE(ShadowLiteral(literal, ramp, wide));
+    const int x = 20, y = 15;
+    for (size_t p = 0; p < rescaled.size(); ++p) {
+        EXPECT_NEAR(rescaled[p], reference[p], 1e-5f);
+        EXPECT_NEAR(rescaled[p], literal[p], 1e-5f);
+    }
+    EXPECT_GT(At(rescaled, w, x, y), At(tight, w, x, y) + 0.01f);
+}
+
 TEST(Shadow, SurfaceDepthTakesPrecedence) {
     ChannelImage c = Scene(4, true);
     std::vector<float> a, b;
