@@ -72,7 +72,9 @@ float MaxDifference(const ChannelImage &a, const ChannelImage &b) {
 
 bool BitIdentical(const ChannelImage &a, const ChannelImage &b) {
     auto same = [](const std::vector<float> &x, const std::vector<float> &y) {
-        return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * 4) == 0;
+        // memcmp must not see the null data() of an empty vector (UBSan).
+        return x.size() == y.size() &&
+               (x.empty() || std::memcmp(x.data(), y.data(), x.size() * 4) == 0);
     };
     return same(a.image.rgba, b.image.rgba) && same(a.image.depth, b.image.depth) &&
            same(a.maxValue, b.maxValue) && same(a.attribute, b.attribute) &&
