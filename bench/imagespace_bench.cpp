@@ -132,6 +132,27 @@ void BM_Shadow(benchmark::State &state) {
 BENCHMARK(BM_Shadow)->Arg(256)->Arg(1024)->Arg(2048)->MeasureProcessCPUTime()->UseRealTime()->Unit(
     benchmark::kMillisecond);
 
+// The dome frame with the window depth over FluoRender's depth range (ShadowParams::
+// depthRange = 101·radius; taking the frame as 100 world units across, like its depth
+// range, radius = half the diagonal ≈ 70.7): only steep edges are sources.
+void BM_ShadowFluoRenderRange(benchmark::State &state) {
+    const ChannelImage &c = CachedFrame(int(state.range(0)));
+    std::vector<float> shade;
+    ShadowWorkspace ws;
+    ShadowParams params;
+    params.depthRange = 101.0f * 70.7f;
+    Shadow(shade, c, params, &ws);  // warm-up
+    for (auto _ : state) {
+        Shadow(shade, c, params, &ws);
+        benchmark::DoNotOptimize(shade.data());
+    }
+}
+BENCHMARK(BM_ShadowFluoRenderRange)
+    ->Arg(1024)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
 // Flat plates instead of domes: q > 0 only along the plates' rims (the sparse case).
 void BM_ShadowPlates(benchmark::State &state) {
     const int size = int(state.range(0));
