@@ -175,6 +175,7 @@ Channel ReadChannel(Reader r, const std::string &baseDir) {
     c.source.file = Resolve(c.source.file, baseDir);
     r.Int("channel", &c.source.channel, 0, 1 << 20);
     r.Int("frame", &c.source.frame, -1, 1 << 24);
+    r.Vector<3>("spacing", &c.source.spacing, 0.0, 1e9);  // 0: the file's own
     r.Enum("mode", &c.mode, ParseRenderMode, "dvr, mip, cmip");
     r.Enum("interpolation", &c.interpolation, ParseInterpolation, "linear, nearest");
     ReadTransferFunction(r, &c.tf);
@@ -279,6 +280,7 @@ json ChannelJson(const Channel &c) {
     j["file"] = c.source.file;
     j["channel"] = c.source.channel;
     j["frame"] = c.source.frame;
+    j["spacing"] = {c.source.spacing.x, c.source.spacing.y, c.source.spacing.z};
     j["mode"] = RenderModeName(c.mode);
     j["interpolation"] = InterpolationName(c.interpolation);
     j["gamma3d"] = tf.gamma3d;

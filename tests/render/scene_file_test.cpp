@@ -26,6 +26,7 @@ Scene Unusual() {
     Channel c;
     c.name = "GFP";
     c.source = {"/data/a.tif", 1, 2};
+    c.source.spacing = {1.0, 1.0, 3.0};
     c.tf.gamma3d = 1.3f;
     c.tf.offset = 0.8f;
     c.tf.boundary = 0.1f;
