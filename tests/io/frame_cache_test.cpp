@@ -143,7 +143,7 @@ TEST(FrameCache, PeakStaysWithinBudgetPlusOneFrame) {
                 // "Rendering": give the read-ahead thread a chance now and then.
                 if (t % 16 == 0)
                     WaitForReadAhead(cache, cache.Stats().readAheadLoads + 1,
-                                     budgetFrames >= 2 ? 400 : 0);
+                                     budgetFrames >= 2 ? 10 : 0);
             }
         FrameCacheStats s = cache.Stats();
         EXPECT_LE(s.peakBytes, budget + kFrameBytes) << budgetFrames << " frames of budget";
