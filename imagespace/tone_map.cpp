@@ -287,7 +287,11 @@ Image ToneMap(const Image &src, const ToneParams &params) {
     return dst;
 }
 
-glm::vec4 ViewPassPixel(glm::vec4 c, const ToneParams &params, glm::vec3 background) {
+namespace {
+
+// ViewPassPixel, internal so ViewPass's loop inlines it (with -fPIC GCC does not inline
+// an exported function into its own TU: it could be interposed).
+inline glm::vec4 ViewPixel(glm::vec4 c, const ToneParams &params, glm::vec3 background) {
     const float a = Saturate(2.0f * c.a - c.a * c.a);
     glm::vec4 out;
     for (int ch = 0; ch < 3; ++ch) {
@@ -300,6 +304,12 @@ glm::vec4 ViewPassPixel(glm::vec4 c, const ToneParams &params, glm::vec3 backgro
     return out;
 }
 
+}  // namespace
+
+glm::vec4 ViewPassPixel(glm::vec4 c, const ToneParams &params, glm::vec3 background) {
+    return ViewPixel(c, params, background);
+}
+
 bool ViewPass(Image &dst, const Image &src, const ToneParams &params, glm::vec3 background,
               ROI roi) {
     if (!WellFormed(src)) return false;
@@ -307,7 +317,7 @@ bool ViewPass(Image &dst, const Image &src, const ToneParams &params, glm::vec3 
     const ROI r = ClipRoi(roi, src.width, src.height);
     ParallelRows(r, [&](int y) {
         for (int x = r.x0; x < r.x1; ++x) {
-            dst.SetPixel(x, y, ViewPassPixel(src.Pixel(x, y), params, background));
+            dst.SetPixel(x, y, ViewPixel(src.Pixel(x, y), params, background));
             dst.depth[src.Index(x, y)] = src.depth[src.Index(x, y)];
         }
     });
