@@ -416,6 +416,9 @@ Scene ParseScene(const std::string &text, const std::string &name, const std::st
             s.meshes.push_back(
                 ReadMeshLayer(Reader(meshes[i], "/meshes/" + std::to_string(i), name), baseDir));
     }
+    // Key frames animate a scene in `fluoray movie` (io/keyframes.h, which checks them);
+    // a still render shows the scene as it stands.
+    r.Has("keyframes");
     r.Done();
     return s;
 }
