@@ -24,7 +24,10 @@ set(FLUORAY_REFERENCE_DIR "${CMAKE_SOURCE_DIR}/../shared/reference" CACHE PATH
 add_compile_options(-Wall -Wextra
   # No fused multiply-add contraction: the scalar reference and the SIMD paths must
   # round the same way on every machine, or bit-exact tests and golden images drift.
-  -ffp-contract=off)
+  -ffp-contract=off
+  # Static libraries built -fPIC: let GCC inline a file's exported functions into its
+  # own loops (otherwise it assumes they may be interposed; ColormapMip was 3x slower).
+  -fno-semantic-interposition)
 
 if(FLUORAY_SANITIZE)
   # -O1 keeps the sanitized Debug suite quick enough for CI (ray marching at -O0 is ~10x
