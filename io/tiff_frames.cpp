@@ -5,6 +5,7 @@
 #include <map>
 
 #include "core/error.h"
+#include "io/tiff_calibration.h"
 
 namespace fluoray {
 
@@ -36,18 +37,6 @@ double Number(const std::map<std::string, std::string> &values, const std::strin
     double v = std::strtod(it->second.c_str(), &end);
     if (end == it->second.c_str() || !std::isfinite(v)) return fallback;
     return v;
-}
-
-std::string NormalizeUnit(const std::string &unit) {
-    static const char *microns[] = {"micron", "microns",  "um",        "\xC2\xB5m",
-                                    "\xB5m",  "\\u00B5m", "\xCE\xBCm", "\\u03BCm"};
-    for (const char *m : microns)
-        if (unit == m) return "um";
-    return unit;
-}
-
-bool Calibrated(double resolution) {
-    return std::isfinite(resolution) && resolution > 0.0 && resolution != 1.0;
 }
 
 }  // namespace

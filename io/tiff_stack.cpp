@@ -25,6 +25,7 @@
 #include <map>
 
 #include "core/error.h"
+#include "io/tiff_calibration.h"
 #include "core/math.h"
 #include "io/tiff.h"
 
@@ -69,20 +70,6 @@ ImageJInfo ParseImageJ(const std::string &description) {
     }
     info.version = info.values["ImageJ"];
     return info;
-}
-
-// micron, µm (UTF-8, Latin-1 or ImageJ's "\u00B5m" escape), μm (Greek mu), um → "um".
-std::string NormalizeUnit(const std::string &unit) {
-    static const char *microns[] = {"micron", "microns",  "um",        "\xC2\xB5m",
-                                    "\xB5m",  "\\u00B5m", "\xCE\xBCm", "\\u03BCm"};
-    for (const char *m : microns)
-        if (unit == m) return "um";
-    return unit;
-}
-
-// A resolution that carries a calibration: positive, finite and not the 1/1 placeholder.
-bool Calibrated(double resolution) {
-    return std::isfinite(resolution) && resolution > 0.0 && resolution != 1.0;
 }
 
 VoxelType TypeOf(const TiffPageInfo &p, const std::string &path) {
