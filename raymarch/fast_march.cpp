@@ -74,30 +74,6 @@ inline float SampleT(const RaySetup &r, int j) {
     return r.t0 + (float(j) + 0.5f) * r.dt;
 }
 
-// Step 5 of the spec (EvaluateIntensity's last line) without the pow call when e = 1:
-// pow(x, 1) is x exactly (powf is within one ulp and x is representable).
-inline float Curve(const TransferFunctionConstants &tf, float v) {
-    float c = Clamp(v / tf.offset, tf.tMin, tf.tMax);
-    return tf.e == 1.0f ? c : std::pow(c, tf.e);
-}
-
-// EvaluateIntensity (raymarch/transfer_function_eval.h) with Curve for step 5.
-inline bool Evaluate(const TransferFunctionConstants &c, float x, float g, float *vOut,
-                     float *tOut) {
-    float v = c.invert ? 1.0f - c.s * x : c.s * x;
-    *vOut = v;
-    if (v < c.lo - c.w || (c.hi < 1.0f && v > c.hi + c.w)) return false;
-    if (c.w > 0.0f) {
-        if (v < c.lo)
-            v *= (v - c.lo + c.w) / c.w;
-        else if (c.hi < 1.0f && v > c.hi)
-            v *= (c.hi + c.w - v) / c.w;
-    }
-    if (c.boundary > 0.0f) v *= Clamp(g / c.boundary, 0.0f, 1.0f + 10.0f * c.boundary);
-    *tOut = Curve(c, v);
-    return true;
-}
-
 // The walk of one ray over the macrocell grid: an incremental 3D DDA (Amanatides–Woo).
 // Per axis it keeps the ray's cell and the t of the faces it entered by (tPrev, −∞ for
 // the first and last cells, which extend to infinity) and leaves by (tNext, +∞). The
@@ -309,7 +285,7 @@ PixelResult FastDvr(const Ray &ray, const FastContext &fc, const RaySetup &r, Ti
                 g = ctx.gradientScale * glm::length(delta);
             }
             float vv, tt;
-            if (!Evaluate(tf, x, g, &vv, &tt)) continue;
+            if (!EvaluateIntensity(tf, x, g, &vv, &tt)) continue;
             glm::vec4 c = SampleColor(tf, tt);
             if (ctx.shading) {
                 glm::vec3 nrm = delta * ctx.spacing;
@@ -380,7 +356,7 @@ PixelResult FastMip(const FastContext &fc, const RaySetup &r, TileStats *st) {
             // From here on, the reference's loop body (integrator.cpp, IntegrateMip).
             const int j = j0 + k;
             float vv, tt;
-            if (!Evaluate(tf, x, 0.0f, &vv, &tt)) continue;
+            if (!EvaluateIntensity(tf, x, 0.0f, &vv, &tt)) continue;
             float t = SampleT(r, j);
             glm::vec4 c = SampleColor(tf, tt);
             mx = glm::max(mx, c);

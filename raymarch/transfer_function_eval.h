@@ -53,8 +53,10 @@ inline bool EvaluateIntensity(const TransferFunctionConstants &c, float x, float
     }
     // 4. Boundary extraction by gradient magnitude.
     if (c.boundary > 0.0f) v *= Clamp(g / c.boundary, 0.0f, 1.0f + 10.0f * c.boundary);
-    // 5. Intensity curve.
-    *tOut = std::pow(Clamp(v / c.offset, c.tMin, c.tMax), c.e);
+    // 5. Intensity curve. pow(x, 1) is x exactly, so e = 1 (γ3 = 1, and every MIP of
+    // colour-mapped MIP) skips the call without changing a bit.
+    float clamped = Clamp(v / c.offset, c.tMin, c.tMax);
+    *tOut = c.e == 1.0f ? clamped : std::pow(clamped, c.e);
     return true;
 }
 
