@@ -8,12 +8,14 @@
 #include <cmath>
 #include <random>
 
+#include "bench/bench_volume.h"
 #include "core/parallel.h"
 #include "imagespace/colormap_mip.h"
 #include "imagespace/composite.h"
 #include "imagespace/shading_overlay.h"
 #include "imagespace/shadow.h"
 #include "imagespace/tone_map.h"
+#include "raymarch/render.h"
 
 namespace fluoray {
 namespace {
@@ -282,6 +284,110 @@ void BM_Stack(benchmark::State &state) {
 }
 BENCHMARK(BM_Stack)->Args({1024, 1})->Args({1024, 0})->MeasureProcessCPUTime()->UseRealTime()->Unit(
     benchmark::kMillisecond);
+
+// The same stack on real renders: the bench volume of bench/bench_volume.h (512×512×128,
+// the race's phantom) marched at 1024² with the race's camera, orthographic, as the CLI
+// renders a scene: a colour-mapped MIP channel (intensity source) with the shading
+// overlay's white shaded DVR render, and a DVR channel with the surface depth for the
+// shadow. Rendered once per process (a few seconds), then only the 2D passes are timed.
+// Second argument: 0 no shadow, 1 the shadow over the marcher's clip-box depth range (as
+// the CLI runs it), 2 over FluoRender's depth range (101·radius).
+struct RenderedFrames {
+    ChannelImage cmip, shadedWhite, dvr;
+    float radius = 0.0f;
+};
+
+const RenderedFrames &Rendered() {
+    static const RenderedFrames frames = [] {
+        RenderedFrames f;
+        const Volume vol = MakeBenchVolume({512, 512, 128});
+        const Camera cam = BenchCamera(vol, Projection::Orthographic, 1024, 1024);
+        MarchSettings mip = BenchMarchSettings(RenderMode::Cmip);
+        f.cmip = RenderChannel(vol, BenchTransferFunction(RenderMode::Mip), mip, cam);
+        TransferFunction white = BenchTransferFunction(RenderMode::Dvr);
+        white.color = glm::vec3(1.0f);
+        white.shading = true;
+        f.shadedWhite = RenderChannel(vol, white, BenchMarchSettings(RenderMode::Dvr), cam);
+        MarchSettings dvr = BenchMarchSettings(RenderMode::Dvr);
+        dvr.surfaceDepth = true;
+        f.dvr = RenderChannel(vol, BenchTransferFunction(RenderMode::Dvr), dvr, cam);
+        const glm::vec3 size = vol.WorldBounds().Size();
+        f.radius = 0.5f * std::sqrt(size.x * size.x + size.y * size.y);
+        return f;
+    }();
+    return frames;
+}
+
+void BM_StackRendered(benchmark::State &state) {
+    const RenderedFrames &f = Rendered();
+    const int shadow = int(state.range(0));
+    ToneParams tone(1.0f, 1.0f, 0.4f), view(1.0f, 1.135f, 0.0f);
+    ShadowParams sp;
+    sp.zoom = 1.4f;
+    if (shadow == 2) sp.depthRange = 101.0f * f.radius;
+    Image mip, a, b, sum, out;
+    std::vector<float> shade(f.dvr.image.PixelCount(), 1.0f);
+    ShadowWorkspace ws;
+    ToneMapWorkspace tws;
+    auto run = [&] {
+        ColormapMip(mip, f.cmip, ColormapMipParams());
+        ShadingOverlay(mip, mip, f.shadedWhite.image);
+        ToneMap(a, mip, tone, {}, &tws);
+        if (shadow) Shadow(shade, f.dvr, sp, &ws);
+        ApplyShade(b, f.dvr.image, shade);
+        ToneMap(b, b, tone, {}, &tws);
+        Add(sum, a, b);
+        ViewPass(out, sum, view, glm::vec3(0.0f));
+    };
+    run();  // warm-up (first-touch page faults of the outputs)
+    for (auto _ : state) {
+        run();
+        benchmark::DoNotOptimize(out.rgba.data());
+    }
+}
+BENCHMARK(BM_StackRendered)
+    ->Arg(1)
+    ->Arg(0)
+    ->Arg(2)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+void BM_ShadowRendered(benchmark::State &state) {
+    const RenderedFrames &f = Rendered();
+    ShadowParams sp;
+    sp.zoom = 1.4f;
+    if (state.range(0) == 2) sp.depthRange = 101.0f * f.radius;
+    std::vector<float> shade;
+    ShadowWorkspace ws;
+    Shadow(shade, f.dvr, sp, &ws);  // warm-up
+    for (auto _ : state) {
+        Shadow(shade, f.dvr, sp, &ws);
+        benchmark::DoNotOptimize(shade.data());
+    }
+}
+BENCHMARK(BM_ShadowRendered)
+    ->Arg(1)
+    ->Arg(2)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+void BM_ViewPass(benchmark::State &state) {
+    const Image &img = CachedFrame(int(state.range(0))).image;
+    ToneParams view(1.0f, 1.135f, 0.0f);
+    Image out;
+    ViewPass(out, img, view, glm::vec3(0.0f));  // warm-up
+    for (auto _ : state) {
+        ViewPass(out, img, view, glm::vec3(0.0f));
+        benchmark::DoNotOptimize(out.rgba.data());
+    }
+}
+BENCHMARK(BM_ViewPass)
+    ->Arg(1024)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace fluoray

@@ -7,9 +7,11 @@
 
 #include "imagespace/tone_map.h"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -108,10 +110,35 @@ FLUORAY_CLONES void ToneRow(float *o, const float *c, const float *l0, const flo
 
 // The second half of SampleLevel's arithmetic for one channel of a row, then step 1's
 // floor: l[x] = max(Mix(v[i0[x]], v[i1[x]], f[x]), 0.001), v the vertically interpolated
-// level row offset to the channel. Cloned so AVX2/AVX-512 use vector gathers.
-FLUORAY_CLONES void LevelRow(float *l, const float *v, const int *i0, const int *i1, const float *f,
-                             int n) {
+// level row of the channel (planar). The general form, one index pair per pixel.
+void LevelRow(float *l, const float *v, const int *i0, const int *i1, const float *f, int n) {
     for (int x = 0; x < n; ++x) l[x] = std::max(Mix(v[i0[x]], v[i1[x]], f[x]), kLevelFloor);
+}
+
+// The same without gathers: a level has at most half the row's width, so the 8 outputs
+// of a chunk read at most 7 consecutive level samples from base[c]; the chunk loads
+// v[base .. base + 7] into one register and picks its operands by two in-register
+// permutes (vpermps) with the indices rel0, rel1 (relative to base, all in [0, 7]).
+// Mix and the floor are the same float operations in the same order (std::max(m, floor)
+// is m < floor ? floor : m), so the result equals LevelRow's bit for bit.
+constexpr int kChunk = 8;
+FLUORAY_CLONES void LevelRowChunks(float *l, const float *v, const int *base, const int *rel0,
+                                   const int *rel1, const float *f, int chunks) {
+    typedef float V8 __attribute__((vector_size(kChunk * sizeof(float))));
+    typedef int I8 __attribute__((vector_size(kChunk * sizeof(int))));
+    const V8 zero = {}, one = zero + 1.0f, floor = zero + kLevelFloor;
+    for (int c = 0; c < chunks; ++c) {
+        V8 t, vf;
+        I8 r0, r1;
+        std::memcpy(&t, v + base[c], sizeof t);
+        std::memcpy(&r0, rel0 + size_t(c) * kChunk, sizeof r0);
+        std::memcpy(&r1, rel1 + size_t(c) * kChunk, sizeof r1);
+        std::memcpy(&vf, f + size_t(c) * kChunk, sizeof vf);
+        const V8 a = __builtin_shuffle(t, r0), b = __builtin_shuffle(t, r1);
+        V8 m = a * (one - vf) + b * vf;
+        m = m < floor ? floor : m;
+        std::memcpy(l + size_t(c) * kChunk, &m, sizeof m);
+    }
 }
 
 bool AnyEqualization(const ToneParams &p) {
@@ -205,21 +232,41 @@ bool ToneMap(Image &dst, const Image &src, const ToneParams &params, ROI roi,
     // result: skip the pyramid and use c_k = 1.
     const bool equalize = AnyEqualization(params);
     std::vector<PyramidLevel> &pyramid = ws.pyramid;
-    ws.tapI0.resize(kLevels);
-    ws.tapI1.resize(kLevels);
-    ws.tapF.resize(kLevels);
+    const int n = r.Width();
+    const int chunks = (n + kChunk - 1) / kChunk, padded = chunks * kChunk;
+    ws.taps.resize(kLevels);
     if (equalize) {
         BuildPyramid(pyramid, src, kLevels);
         for (int k = 0; k < kLevels; ++k) {
             const PyramidLevel &level = pyramid[size_t(k) + 1];
-            ws.tapI0[k].resize(size_t(w));
-            ws.tapI1[k].resize(size_t(w));
-            ws.tapF[k].resize(size_t(w));
-            for (int x = 0; x < w; ++x) {
-                const LinearTap t = LevelTap(x, w, level.width);
-                ws.tapI0[k][x] = 3 * t.i0;
-                ws.tapI1[k][x] = 3 * t.i1;
-                ws.tapF[k][x] = t.f;
+            ToneMapWorkspace::Taps &t = ws.taps[size_t(k)];
+            t.i0.resize(size_t(padded));
+            t.i1.resize(size_t(padded));
+            t.f.resize(size_t(padded));
+            t.rel0.resize(size_t(padded));
+            t.rel1.resize(size_t(padded));
+            t.base.resize(size_t(chunks));
+            for (int x = 0; x < padded; ++x) {
+                // Past the region's end (padding of the last chunk): repeat its last column.
+                const LinearTap lt = LevelTap(r.x0 + std::min(x, n - 1), w, level.width);
+                t.i0[size_t(x)] = lt.i0;
+                t.i1[size_t(x)] = lt.i1;
+                t.f[size_t(x)] = lt.f;
+            }
+            t.chunked = true;
+            for (int c = 0; c < chunks; ++c) {
+                const int base = t.i0[size_t(c) * kChunk];
+                t.base[size_t(c)] = base;
+                for (int j = 0; j < kChunk; ++j) {
+                    const size_t x = size_t(c) * kChunk + j;
+                    t.rel0[x] = t.i0[x] - base;
+                    t.rel1[x] = t.i1[x] - base;
+                    // Taps are non-decreasing, i1 ≤ i0 + 1 and a level is at most half as
+                    // wide, so this always holds; the gather form stays as the fallback.
+                    if (t.rel0[x] < 0 || t.rel1[x] < 0 || t.rel0[x] >= kChunk ||
+                        t.rel1[x] >= kChunk)
+                        t.chunked = false;
+                }
             }
         }
     }
@@ -227,40 +274,51 @@ bool ToneMap(Image &dst, const Image &src, const ToneParams &params, ROI roi,
     // After the pyramid is built src is no longer read except at the pixel being written,
     // so dst may alias src.
     PrepareDst(dst, src);
-    const int n = r.Width();
     ParallelRows(r, [&](int y) {
         // THE SCHEDULE, per row: (1) each level is interpolated vertically once (the first
-        // half of SampleLevel's arithmetic) into a small row; (2) per channel, the levels'
-        // horizontal mixes are gathered into plain arrays, and raised to Γ (GammaPowRow)
-        // unless Γ = 1; (3) the formula runs over the row in a loop the compiler vectorises
-        // (the 15 divisions per pixel dominate the cost; ToneRow runs 16 lanes on AVX-512).
+        // half of SampleLevel's arithmetic) into a small planar row per channel; (2) per
+        // channel, the levels' horizontal mixes are picked by in-register permutes
+        // (LevelRowChunks) into plain arrays, and raised to Γ (GammaPowRow) unless Γ = 1;
+        // (3) the formula runs over the row in a loop the compiler vectorises (the 15
+        // divisions per pixel dominate the cost; ToneRow runs 16 lanes on AVX-512).
         // Every lane does ToneMapPixel's operations in ToneMapPixel's order (Pow is
         // GammaPow in both), so the result is bit-identical to ToneMapReference.
         // The row buffers are per thread and reused (no allocation per row).
-        thread_local std::vector<float> rows[kLevels], lv[kLevels], in, out;
-        in.resize(size_t(n));
-        out.resize(size_t(n));
+        thread_local std::vector<float> rows[kLevels][3], lv[kLevels], in, out;
+        in.resize(size_t(padded));
+        out.resize(size_t(padded));
         for (int k = 0; k < kLevels; ++k) {
             if (!equalize) {
-                lv[k].assign(size_t(n), 1.0f);
+                lv[k].assign(size_t(padded), 1.0f);
                 continue;
             }
-            lv[k].resize(size_t(n));
+            lv[k].resize(size_t(padded));
             const PyramidLevel &level = pyramid[size_t(k) + 1];
             LinearTap ty = LevelTap(y, h, level.height);
             const float *r0 = level.Row(ty.i0), *r1 = level.Row(ty.i1);
-            rows[k].resize(size_t(level.width) * 3);
-            for (size_t j = 0; j < rows[k].size(); ++j) rows[k][j] = Mix(r0[j], r1[j], ty.f);
+            const int lw = level.width;
+            for (int ch = 0; ch < 3; ++ch) {
+                // kChunk zeros past the end: a chunk's load may reach past the last sample.
+                rows[k][ch].resize(size_t(lw) + kChunk);
+                float *v = rows[k][ch].data();
+                for (int j = 0; j < lw; ++j)
+                    v[j] = Mix(r0[size_t(j) * 3 + ch], r1[size_t(j) * 3 + ch], ty.f);
+                std::fill(v + lw, v + lw + kChunk, 0.0f);
+            }
         }
         const float *s = &src.rgba[src.Index(r.x0, y) * 4];
+        float *d = &dst.rgba[dst.Index(r.x0, y) * 4];
         for (int ch = 0; ch < 3; ++ch) {
             const float gamma = params.gamma[ch], hh = params.equalize[ch];
             if (equalize)
                 for (int k = 0; k < kLevels; ++k) {
-                    const size_t x0 = size_t(r.x0);
-                    LevelRow(lv[k].data(), rows[k].data() + ch, ws.tapI0[k].data() + x0,
-                             ws.tapI1[k].data() + x0, ws.tapF[k].data() + x0, n);
+                    const ToneMapWorkspace::Taps &t = ws.taps[size_t(k)];
                     float *l = lv[k].data();
+                    if (t.chunked)
+                        LevelRowChunks(l, rows[k][ch].data(), t.base.data(), t.rel0.data(),
+                                       t.rel1.data(), t.f.data(), chunks);
+                    else
+                        LevelRow(l, rows[k][ch].data(), t.i0.data(), t.i1.data(), t.f.data(), n);
                     GammaPowRow(l, l, n, gamma);
                 }
             for (int x = 0; x < n; ++x) in[size_t(x)] = s[size_t(x) * 4 + ch];
@@ -269,14 +327,12 @@ bool ToneMap(Image &dst, const Image &src, const ToneParams &params, ROI roi,
             const float *l0 = lv[0].data(), *l1 = lv[1].data(), *l2 = lv[2].data(),
                         *l3 = lv[3].data(), *l4 = lv[4].data();
             ToneRow(out.data(), in.data(), l0, l1, l2, l3, l4, n, b, hh);
-            float *d = &dst.rgba[dst.Index(r.x0, y) * 4];
             for (int x = 0; x < n; ++x) d[size_t(x) * 4 + ch] = out[size_t(x)];
         }
-        for (int x = 0; x < n; ++x) {
-            const size_t i = src.Index(r.x0 + x, y);
-            dst.rgba[i * 4 + 3] = src.rgba[i * 4 + 3];
-            dst.depth[i] = src.depth[i];
-        }
+        for (int x = 0; x < n; ++x) d[size_t(x) * 4 + 3] = s[size_t(x) * 4 + 3];
+        if (&dst != &src)
+            std::memcpy(&dst.depth[dst.Index(r.x0, y)], &src.depth[src.Index(r.x0, y)],
+                        sizeof(float) * size_t(n));
     });
     return true;
 }
@@ -310,16 +366,59 @@ glm::vec4 ViewPassPixel(glm::vec4 c, const ToneParams &params, glm::vec3 backgro
     return ViewPixel(c, params, background);
 }
 
+namespace {
+
+// ViewPixel over a row, with c^Γ already in p0, p1, p2 (GammaPowRow): the same float
+// operations in the same order (BrightnessRemap hoisted, Saturate as Clamp's selects), so
+// the result equals ViewPixel's bit for bit. Cloned per vector width like ToneRow.
+FLUORAY_CLONES void ViewRow(float *d, const float *s, const float *p0, const float *p1,
+                            const float *p2, int n, const float b[3], const float hh[3],
+                            const float bg[3]) {
+    const float b0 = b[0], b1 = b[1], b2 = b[2], h0 = hh[0], h1 = hh[1], h2 = hh[2];
+    const float g0 = bg[0], g1 = bg[1], g2 = bg[2];
+    for (int x = 0; x < n; ++x) {
+        const float ca = s[size_t(x) * 4 + 3];
+        float a = 2.0f * ca - ca * ca;
+        a = a < 0.0f ? 0.0f : (a > 1.0f ? 1.0f : a);
+        float v0 = b0 * p0[x], v1 = b1 * p1[x], v2 = b2 * p2[x];
+        v0 = (1.0f - h0) * v0 + h0 * (v0 / (v0 + 1.0f));
+        v1 = (1.0f - h1) * v1 + h1 * (v1 / (v1 + 1.0f));
+        v2 = (1.0f - h2) * v2 + h2 * (v2 / (v2 + 1.0f));
+        d[size_t(x) * 4 + 0] = v0 + (1.0f - a) * g0;
+        d[size_t(x) * 4 + 1] = v1 + (1.0f - a) * g1;
+        d[size_t(x) * 4 + 2] = v2 + (1.0f - a) * g2;
+        d[size_t(x) * 4 + 3] = a;
+    }
+}
+
+}  // namespace
+
 bool ViewPass(Image &dst, const Image &src, const ToneParams &params, glm::vec3 background,
               ROI roi) {
     if (!WellFormed(src)) return false;
     PrepareDst(dst, src);
     const ROI r = ClipRoi(roi, src.width, src.height);
+    const int n = r.Width();
+    const float b[3] = {BrightnessRemap(params.brightness[0]),
+                        BrightnessRemap(params.brightness[1]),
+                        BrightnessRemap(params.brightness[2])};
+    const float hh[3] = {params.equalize[0], params.equalize[1], params.equalize[2]};
+    const float bg[3] = {background[0], background[1], background[2]};
     ParallelRows(r, [&](int y) {
-        for (int x = r.x0; x < r.x1; ++x) {
-            dst.SetPixel(x, y, ViewPixel(src.Pixel(x, y), params, background));
-            dst.depth[src.Index(x, y)] = src.depth[src.Index(x, y)];
+        // Per row: the colour planes raised to Γ, then the pixel formula (src is read
+        // before dst is written, row by row, so dst may be src).
+        thread_local std::vector<float> p[3];
+        const float *s = &src.rgba[src.Index(r.x0, y) * 4];
+        for (int ch = 0; ch < 3; ++ch) {
+            p[ch].resize(size_t(n));
+            for (int x = 0; x < n; ++x) p[ch][size_t(x)] = s[size_t(x) * 4 + ch];
+            GammaPowRow(p[ch].data(), p[ch].data(), n, params.gamma[ch]);
         }
+        ViewRow(&dst.rgba[dst.Index(r.x0, y) * 4], s, p[0].data(), p[1].data(), p[2].data(), n, b,
+                hh, bg);
+        if (&dst != &src)
+            std::memcpy(&dst.depth[dst.Index(r.x0, y)], &src.depth[src.Index(r.x0, y)],
+                        sizeof(float) * size_t(n));
     });
     return true;
 }

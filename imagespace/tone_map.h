@@ -59,10 +59,15 @@ void GammaPowRow(float *out, const float *in, int n, float e);
 // what a workspace held before.
 struct ToneMapWorkspace {
     std::vector<PyramidLevel> pyramid;
-    // Per level, the horizontal taps of every column as planes (i0, i1 as RGB offsets,
-    // i.e. 3·index, and the weight f), so the row loop can use vector gathers.
-    std::vector<std::vector<int>> tapI0, tapI1;
-    std::vector<std::vector<float>> tapF;
+    // Per level, the horizontal taps of the region's columns as planes: the level indices
+    // i0, i1 relative to a base per chunk of 8 columns, and the weight f (see
+    // tone_map.cpp, LevelRowChunks).
+    struct Taps {
+        std::vector<int> base, rel0, rel1, i0, i1;
+        std::vector<float> f;
+        bool chunked = true;
+    };
+    std::vector<Taps> taps;
 };
 
 // Steps 2–7 for one pixel: c the stored colour, levels[k − 1] = c_k (already max'ed with

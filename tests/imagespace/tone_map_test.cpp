@@ -123,6 +123,51 @@ TEST(ToneMap, FusedEqualsReferenceBitwise) {
     EXPECT_NE(fused.rgba[0], img.rgba[0]);
 }
 
+TEST(ToneMap, FusedEqualsReferenceAtEdgeSizesAndRois) {
+    // Widths where the level taps clamp on both sides (1, 2, 3), odd widths whose levels
+    // take 3-wide blocks, a width past one 8-column chunk, and a region starting off the
+    // chunk grid: the chunked level lookup must give the reference's bits everywhere.
+    ToneParams params(glm::vec3(0.7f, 1.0f, 1.4f), glm::vec3(1.1f), glm::vec3(0.6f, 0.2f, 1.0f));
+    const int sizes[][2] = {{1, 5}, {2, 3}, {3, 1}, {7, 9}, {130, 9}, {257, 33}};
+    for (const auto &sz : sizes) {
+        Image img = RandomImage(sz[0], sz[1], uint32_t(sz[0] * 31 + sz[1]));
+        Image fused, reference;
+        ASSERT_TRUE(ToneMap(fused, img, params));
+        ASSERT_TRUE(ToneMapReference(reference, img, params));
+        EXPECT_TRUE(BitwiseEqual(fused, reference)) << sz[0] << "x" << sz[1];
+    }
+    Image img = RandomImage(131, 20, 3);
+    const ROI roi{13, 122, 3, 17};
+    Image fused = img, reference = img;
+    ASSERT_TRUE(ToneMap(fused, img, params, roi));
+    ASSERT_TRUE(ToneMapReference(reference, img, params, roi));
+    EXPECT_TRUE(BitwiseEqual(fused, reference));
+}
+
+TEST(ViewPass, ImageEqualsPixelFormulaBitwise) {
+    // The row kernel against ViewPassPixel, pixel by pixel, with Γ ≠ 1, a per-component
+    // H and alphas outside [0, 1] (2a − a² clamps both ways); in place too.
+    Image img = RandomImage(37, 11, 21);
+    for (size_t i = 0; i < img.PixelCount(); i += 3)
+        img.rgba[i * 4 + 3] = 2.5f * img.rgba[i * 4 + 3] - 0.5f;
+    ToneParams params(glm::vec3(0.6f, 1.0f, 1.7f), glm::vec3(0.8f, 1.2f, 1.6f),
+                      glm::vec3(0.0f, 0.5f, 1.0f));
+    const glm::vec3 bg(0.2f, 0.4f, 0.9f);
+    Image out;
+    ASSERT_TRUE(ViewPass(out, img, params, bg));
+    for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x) {
+            const glm::vec4 want = ViewPassPixel(img.Pixel(x, y), params, bg),
+                            got = out.Pixel(x, y);
+            for (int ch = 0; ch < 4; ++ch)
+                ASSERT_EQ(std::memcmp(&want[ch], &got[ch], sizeof(float)), 0) << x << "," << y;
+            EXPECT_EQ(out.Depth(x, y), img.Depth(x, y));
+        }
+    Image inPlace = img;
+    ASSERT_TRUE(ViewPass(inPlace, inPlace, params, bg));
+    EXPECT_TRUE(BitwiseEqual(inPlace, out));
+}
+
 TEST(GammaPow, WithinOneMillionthOfStdPow) {
     // Log-spaced x over the normal float range (and the tone map's [0.001, 1] densely),
     // gamma exponents 1/G for G in the UI's 0.1..4. Compared against the double-precision
