@@ -120,8 +120,7 @@ std::vector<float> MipCellBound(const std::vector<float> &vMax,
                                 const TransferFunctionConstants &tf) {
     std::vector<float> bound(vMax.size(), kInfinity);
     if (tf.w > 0.0f || tf.boundary > 0.0f || !(tf.offset > 0.0f)) return bound;
-    // The reference's step 5 on the plateau: clamp gives u exactly, so t is this value.
-    const float cap = std::pow(tf.tMax, tf.e);
+    const float cap = MipCurveMaximum(tf);
     for (size_t i = 0; i < vMax.size(); ++i) {
         float v = vMax[i];
         if (v == -kInfinity) {
@@ -129,10 +128,19 @@ std::vector<float> MipCellBound(const std::vector<float> &vMax,
             continue;
         }
         if (!(v < kInfinity)) continue;  // NaN voxels: no bound
-        float t = std::pow(Clamp(v / tf.offset, tf.tMin, tf.tMax), tf.e);
-        bound[i] = std::min(t * (1.0f + 8.0f * 1.1920929e-7f) + 1e-30f, cap);
+        float t = PowF(Clamp(v / tf.offset, tf.tMin, tf.tMax), tf.e);
+        bound[i] = std::min(t * (1.0f + kPowMonotoneMargin) + 1e-30f, cap);
     }
     return bound;
+}
+
+float MipCurveMaximum(const TransferFunctionConstants &tf) {
+    float m = PowF(tf.tMax, tf.e);
+    if (tf.e == 1.0f || !(tf.tMax > 0.0f) || !(tf.tMax < kInfinity)) return m;
+    const float lo = tf.tMax * (1.0f - kPowMonotoneMargin);
+    for (float x = tf.tMax; x >= lo && x >= tf.tMin; x = std::nextafter(x, 0.0f))
+        m = std::max(m, PowF(x, tf.e));
+    return m;
 }
 
 }  // namespace fluoray

@@ -15,11 +15,13 @@
 //   lerp of equal values may round one ulp above them.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
 #include <glm/glm.hpp>
 
+#include "core/pow.h"
 #include "core/volume.h"
 #include "raymarch/transfer_function_eval.h"
 
@@ -72,11 +74,23 @@ constexpr int kMaxEmptyDistance = 8;
 std::vector<uint8_t> EmptyDistance(const MacrocellGrid &grid, const std::vector<float> &vMax);
 
 // MIP modes: per cell, an upper bound on the curve value t (spec section 1 step 5) of any
-// sample the cell owns, −∞ where every sample is rejected: t(vMax) raised by a few ulps
-// (so a pow that is not perfectly monotone cannot undercut it) and capped at u^e, the
-// largest t there is. +∞ everywhere when the bound does not hold (soft ramp, boundary
-// or offset ≤ 0: then v does not bound t).
+// sample the cell owns, −∞ where every sample is rejected: t(vMax) raised by the
+// relative kPowMonotoneMargin (core/pow.h: x^e in float is monotone only up to that) and
+// capped at the largest t there is (MipCurveMaximum). +∞ everywhere when the bound does
+// not hold (soft ramp, boundary or offset ≤ 0: then v does not bound t).
 std::vector<float> MipCellBound(const std::vector<float> &vMax,
                                 const TransferFunctionConstants &tf);
+
+// The largest t = clamp(v/m, ε, u)^e of any v: PowF's maximum over the floats in
+// [u·(1 − kPowMonotoneMargin), u] (below those, PowF stays under PowF(u)). About a
+// thousand PowF calls.
+float MipCurveMaximum(const TransferFunctionConstants &tf);
+
+// MIP modes: a sample with scaled value v ≤ MipSkipBelow(vBest), vBest that of the ray's
+// brightest sample so far, can change neither the maximum nor the maximum colour (t is
+// monotone in v up to the margin of core/pow.h). Valid when MipCellBound's conditions hold.
+inline float MipSkipBelow(float vBest) {
+    return vBest - std::fabs(vBest) * kPowMonotoneMargin;
+}
 
 }  // namespace fluoray

@@ -5,6 +5,8 @@
 #include <mutex>
 
 #include "core/parallel.h"
+#include "raymarch/packet_march.h"
+#include "raymarch/ray_setup.h"
 #include "raymarch/render.h"
 #include "raymarch/sampler.h"
 #include "raymarch/simd_sample.h"
@@ -37,41 +39,10 @@ struct TileStats {
 // t = (face − o)/d, so no skipped sample lies in another cell.
 constexpr float kFaceMargin = 1.0f / 64.0f;
 
-// A copy of integrator.cpp's SetupRay, operation for operation: the sample grid must be
-// the reference's to the last bit.
-struct RaySetup {
-    bool hit = false;
-    float t0 = 0.0f, dt = 0.0f;
-    int samples = 0;
-    glm::vec3 oIndex{0.0f}, dIndex{0.0f};
-    float depth0 = 0.0f, depthPerT = 0.0f;
-};
-
-RaySetup SetupRay(const Ray &ray, const MarchContext &ctx) {
-    RaySetup r;
-    float t0, t1;
-    if (!IntersectBox(ray, ctx.worldClip, &t0, &t1)) return r;
-    r.oIndex = ray.o * ctx.invSpacing - 0.5f;
-    r.dIndex = ray.d * ctx.invSpacing;
-    float lenIndex = glm::length(r.dIndex);
-    if (!(lenIndex > 0.0f)) return r;
-    r.dt = ctx.stepIndex / lenIndex;
-    r.t0 = t0;
-    r.samples = int(std::ceil((t1 - t0) / r.dt - 0.5f));
-    r.hit = r.samples > 0;
-    r.depth0 = ctx.camera.Depth(ray.o);
-    r.depthPerT = float(glm::dot(glm::dvec3(ray.d), ctx.camera.forward));
-    return r;
-}
-
 float Fog(const MarchContext &ctx, float depth) {
     float z = Saturate((depth - ctx.depthNear) / (ctx.depthFar - ctx.depthNear));
     float f = 1.0f - std::exp(-(2.5f * z) * (2.5f * z));
     return f * ctx.settings.fog;
-}
-
-inline float SampleT(const RaySetup &r, int j) {
-    return r.t0 + (float(j) + 0.5f) * r.dt;
 }
 
 // The walk of one ray over the macrocell grid: an incremental 3D DDA (Amanatides–Woo).
@@ -347,7 +318,7 @@ PixelResult FastMip(const FastContext &fc, const RaySetup &r, TileStats *st) {
     auto pending = [&] { return wantSurface && out.surfaceDepth == kInfinity; };
     auto look = [&](int j0, int count, const float *xs, glm::vec2 xRange) {
         glm::vec2 v = ScaledRange(tf, xRange);
-        float below = pending() ? -kInfinity : vBest;
+        float below = pending() ? -kInfinity : MipSkipBelow(vBest);
         if (v.y <= below || AllRejected(tf, v.x, v.y)) return true;
         for (int k = 0; k < count; ++k) {
             const float x = xs[k];
@@ -362,12 +333,12 @@ PixelResult FastMip(const FastContext &fc, const RaySetup &r, TileStats *st) {
             mx = glm::max(mx, c);
             if (pending() && tt * tt * tf.alpha >= 0.05f) {
                 out.surfaceDepth = r.depth0 + t * r.depthPerT;
-                below = vBest;
+                below = MipSkipBelow(vBest);
             }
             if (tt > best) {
                 best = tt, bestV = vv, bestT = t, bestP = r.oIndex + t * r.dIndex;
                 vBest = v0;
-                below = pending() ? -kInfinity : vBest;
+                below = pending() ? -kInfinity : MipSkipBelow(vBest);
             }
         }
         return true;
@@ -493,6 +464,26 @@ ChannelImage RenderChannelFast(const Volume &volume, const TransferFunction &tf,
     // 3. Fixed tiles in parallel; each pixel on its own.
     if (options.stats) *options.stats = FastMarchStats{};
     std::mutex statsMutex;
+    if (fc.simd && options.packets && PacketMarchSupports(fc.march, fc.view)) {
+        PacketFrame frame;
+        frame.march = &fc.march;
+        frame.view = fc.view;
+        frame.cells = fc.grid->cells;
+        std::vector<int32_t> emptyDistance(fc.emptyDistance.begin(), fc.emptyDistance.end());
+        frame.emptyDistance = emptyDistance.data();
+        frame.tBound = fc.tBound.data();
+        frame.tBoundMax = fc.tBoundMax;
+        ParallelForTiles(camera.width, camera.height, kTileSize, [&](ROI tile) {
+            if (!options.stats) return RenderTilePacket(frame, tile, &out, nullptr);
+            PacketStats st;
+            RenderTilePacket(frame, tile, &out, &st);
+            std::lock_guard<std::mutex> lock(statsMutex);
+            options.stats->cellVisits += st.laneSteps;
+            options.stats->samplesTaken += st.samplesTaken;
+            options.stats->runs += st.steps;
+        });
+        return out;
+    }
     auto tiles = [&](auto tag) {
         using T = decltype(tag);
         ParallelForTiles(camera.width, camera.height, kTileSize, [&](ROI tile) {

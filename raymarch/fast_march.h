@@ -30,15 +30,17 @@ namespace fluoray {
 struct FastMarchStats {
     uint64_t cellVisits = 0;    // macrocell look-ups
     uint64_t samplesTaken = 0;  // samples the kernel computed
-    uint64_t runs = 0;          // kernel calls
+    uint64_t runs = 0;          // kernel calls (packet marcher: vector steps)
 };
 
 struct FastMarchOptions {
     // A grid built by BuildMacrocellGrid from this very volume (same voxels), or null to
     // build one for this frame (one pass over the volume).
     const MacrocellGrid *grid = nullptr;
-    // false: the scalar sample-run loop instead of the Highway kernel.
+    // false: the scalar sample-run loop instead of the Highway kernel (and no packets).
     bool simd = true;
+    // false: never the packet marcher (raymarch/packet_march.h), always one ray at a time.
+    bool packets = true;
     // If set, filled in (costs a little; null in normal use).
     FastMarchStats *stats = nullptr;
 };

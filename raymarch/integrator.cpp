@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "raymarch/ray_setup.h"
 #include "raymarch/surface_hits.h"
 
 namespace fluoray {
@@ -76,33 +77,6 @@ MarchContext CommitMarch(const Volume &volume, const TransferFunction &tfIn,
 
 namespace {
 
-struct RaySetup {
-    bool hit = false;
-    float t0 = 0.0f, dt = 0.0f;
-    int samples = 0;
-    glm::vec3 oIndex{0.0f}, dIndex{0.0f};
-    float depth0 = 0.0f, depthPerT = 0.0f;  // eye depth = depth0 + t·depthPerT
-};
-
-RaySetup SetupRay(const Ray &ray, const MarchContext &ctx) {
-    RaySetup r;
-    float t0, t1;
-    if (!IntersectBox(ray, ctx.worldClip, &t0, &t1)) return r;
-    // Index space: p = world/spacing − ½ puts voxel centres on integers.
-    r.oIndex = ray.o * ctx.invSpacing - 0.5f;
-    r.dIndex = ray.d * ctx.invSpacing;
-    float lenIndex = glm::length(r.dIndex);
-    if (!(lenIndex > 0.0f)) return r;
-    r.dt = ctx.stepIndex / lenIndex;
-    r.t0 = t0;
-    // Sample j sits at t0 + (j + ½)·dt and must lie before t1.
-    r.samples = int(std::ceil((t1 - t0) / r.dt - 0.5f));
-    r.hit = r.samples > 0;
-    r.depth0 = ctx.camera.Depth(ray.o);
-    r.depthPerT = float(glm::dot(glm::dvec3(ray.d), ctx.camera.forward));
-    return r;
-}
-
 float Fog(const MarchContext &ctx, float depth) {
     float z = Saturate((depth - ctx.depthNear) / (ctx.depthFar - ctx.depthNear));
     float f = 1.0f - std::exp(-(2.5f * z) * (2.5f * z));
@@ -175,7 +149,8 @@ PixelResult IntegrateDvr(const Ray &ray, const MarchContext &ctx, const RaySetup
             break;
         }
     }
-    if (!opaque) CompositeSurfaceHits(hits, &nextHit, kInfinity, ctx, &acc, &out, &out.depth, &depthSet);
+    if (!opaque)
+        CompositeSurfaceHits(hits, &nextHit, kInfinity, ctx, &acc, &out, &out.depth, &depthSet);
     out.rgba = acc;
     return out;
 }
@@ -223,7 +198,8 @@ PixelResult IntegrateMip(const Ray &ray, const MarchContext &ctx, const RaySetup
     if (hits) {
         CompositeOver(mx, &acc);
         if (!opaque)
-            CompositeSurfaceHits(hits, &nextHit, kInfinity, ctx, &acc, &out, &hitDepth, &hitDepthSet);
+            CompositeSurfaceHits(hits, &nextHit, kInfinity, ctx, &acc, &out, &hitDepth,
+                                 &hitDepthSet);
         mx = acc;
     }
     out.rgba = mx;

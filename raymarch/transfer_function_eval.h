@@ -8,6 +8,7 @@
 #include <glm/glm.hpp>
 
 #include "core/math.h"
+#include "core/pow.h"
 #include "core/transfer_function.h"
 #include "core/volume.h"
 
@@ -53,18 +54,17 @@ inline bool EvaluateIntensity(const TransferFunctionConstants &c, float x, float
     }
     // 4. Boundary extraction by gradient magnitude.
     if (c.boundary > 0.0f) v *= Clamp(g / c.boundary, 0.0f, 1.0f + 10.0f * c.boundary);
-    // 5. Intensity curve. pow(x, 1) is x exactly, so e = 1 (γ3 = 1, and every MIP of
-    // colour-mapped MIP) skips the call without changing a bit.
-    float clamped = Clamp(v / c.offset, c.tMin, c.tMax);
-    *tOut = c.e == 1.0f ? clamped : std::pow(clamped, c.e);
+    // 5. Intensity curve (core/pow.h: free for e = 1, i.e. γ3 = 1 and every MIP of
+    // colour-mapped MIP).
+    *tOut = PowF(Clamp(v / c.offset, c.tMin, c.tMax), c.e);
     return true;
 }
 
 // Steps 6–7: premultiplied, alpha-scaled sample colour from t.
 inline glm::vec4 SampleColor(const TransferFunctionConstants &c, float t) {
     if (c.solid) return glm::vec4(c.color * t, 1.0f);
-    float tp = c.p == 1.0f ? t : std::pow(t, c.p);
-    float as = c.k == 1.0f ? tp : 1.0f - std::pow(1.0f - tp, c.k);
+    float tp = PowF(t, c.p);
+    float as = c.k == 1.0f ? tp : 1.0f - PowF(1.0f - tp, c.k);
     glm::vec3 rgb = c.color * (as * (c.colorByT ? t : 1.0f));
     return glm::vec4(c.alpha * rgb, c.alpha * as);
 }

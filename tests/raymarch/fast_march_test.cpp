@@ -9,8 +9,10 @@
 
 #include "core/parallel.h"
 #include "core/phantom.h"
+#include "core/pow.h"
 #include "raymarch/empty_space.h"
 #include "raymarch/fast_march.h"
+#include "raymarch/packet_march.h"
 #include "raymarch/render.h"
 #include "raymarch/simd_sample.h"
 
@@ -161,15 +163,17 @@ TEST(FastMarch, SameImageAsReferenceInEveryMode) {
                     ms.reference = true;
                     ChannelImage ref = RenderChannel(vol, sc.tf, ms, cam);
                     ms.reference = false;
-                    for (bool simd : {false, true}) {
+                    // One ray at a time (scalar and SIMD sample runs), and packets.
+                    for (int engine : {0, 1, 2}) {
                         FastMarchOptions fo;
-                        fo.simd = simd;
-                        fo.grid = simd ? &grid : nullptr;
+                        fo.simd = engine > 0;
+                        fo.packets = engine == 2;
+                        fo.grid = engine > 0 ? &grid : nullptr;
                         ChannelImage fast = RenderChannelFast(vol, sc.tf, ms, cam, fo);
-                        std::string what = sc.name + " " + VoxelTypeName(type) + " " +
-                                           InterpolationName(interp) +
-                                           (proj == Projection::Perspective ? " persp" : " ortho") +
-                                           (simd ? " simd" : " scalar");
+                        const char *names[] = {" scalar", " simd", " packets"};
+                        std::string what =
+                            sc.name + " " + VoxelTypeName(type) + " " + InterpolationName(interp) +
+                            (proj == Projection::Perspective ? " persp" : " ortho") + names[engine];
                         EXPECT_LE(MaxDifference(ref, fast), 1e-5f) << what;
                         EXPECT_TRUE(BitIdentical(ref, fast)) << what;
                     }
@@ -196,9 +200,9 @@ TEST(FastMarch, RenderChannelDispatchesToTheFastPath) {
 TEST(FastMarch, BitIdenticalForAnyThreadCount) {
     Volume vol = TestVolume(VoxelType::U16, {48, 40, 24});
     TransferFunction tf;
-    tf.low = 0.1f, tf.shading = true;
+    tf.low = 0.1f;
     Camera cam = TestCamera(vol, Projection::Perspective);
-    for (RenderMode mode : {RenderMode::Dvr, RenderMode::Mip}) {
+    for (RenderMode mode : {RenderMode::Dvr, RenderMode::Mip, RenderMode::Cmip}) {
         MarchSettings ms;
         ms.mode = mode;
         SetThreadCount(1);
@@ -313,10 +317,16 @@ TEST(MacrocellGrid, MipBoundCoversTheCurve) {
     std::vector<float> b = MipCellBound({-kInfinity, 0.25f, 0.0f, 3.0f}, tf);
     EXPECT_EQ(b[0], -kInfinity);              // every sample rejected
     EXPECT_GE(b[1], 0.25f);                   // (0.25/0.5)² = 0.25
-    EXPECT_LE(b[1], 0.25f * (1.0f + 1e-5f));  // only a few ulps above
+    EXPECT_LE(b[1], 0.25f * (1.0f + 2e-4f));  // only the pow margin above
     EXPECT_GE(b[2], 0.0f);
     EXPECT_LT(b[2], 1e-20f);
-    EXPECT_EQ(b[3], std::pow(0.9999f, 2.0f));  // the plateau: capped at u^e
+    // The plateau: capped at the curve's maximum, which is u^e to float precision and
+    // at least every t of the floats just below u (x^e in float is monotone only up to
+    // rounding, core/pow.h).
+    const double plateau = std::pow(0.9999, 2.0);
+    EXPECT_NEAR(b[3], plateau, 4e-7 * plateau);
+    for (float x = 0.9999f; x > 0.9998f; x = std::nextafter(x, 0.0f))
+        ASSERT_GE(b[3], PowF(x, 2.0f));
     // A soft ramp or a boundary makes v no bound on t: no skipping.
     tf.w = 0.05f;
     for (float v : MipCellBound({0.25f, -kInfinity}, tf)) EXPECT_EQ(v, kInfinity);
@@ -354,5 +364,55 @@ TEST(SampleRun, SimdKernelEqualsScalarKernel) {
                     << VoxelTypeName(type) << " " << InterpolationName(interp) << " ray " << k;
                 ASSERT_EQ(ra, rb);
             }
+    }
+}
+
+TEST(PowF, WithinItsErrorBoundOfTheExactPower) {
+    // core/pow.h: relative error ≤ (|y| + 4)·2^-23·ln 2, y = e·log2 x; exact at x = 1 and
+    // x = 0, and e = 1 returns x itself.
+    double worst = 0.0;
+    for (float e : {0.25f, 0.5f, 1.0f / 0.7f, 2.0f, 3.3f, 10.0f})
+        for (int i = 0; i <= 20000; ++i) {
+            float x = std::pow(10.0f, -6.0f + 6.0f * float(i) / 20000.0f);  // 1e-6 … 1
+            double exact = std::pow(double(x), double(e));
+            if (exact < 1e-37) continue;  // past float's normal range
+            double y = double(e) * std::log2(double(x));
+            double bound = (std::fabs(y) + 4.0) * std::ldexp(1.0, -23) * 0.6931471805599453;
+            double err = std::fabs(PowF(x, e) - exact) / exact;
+            worst = std::max(worst, err / bound);
+            ASSERT_LE(err, bound) << "x " << x << " e " << e;
+        }
+    EXPECT_GT(worst, 0.0);  // the loop looked at inexact cases
+    EXPECT_EQ(PowF(1.0f, 2.7f), 1.0f);
+    EXPECT_EQ(PowF(0.0f, 2.7f), 0.0f);
+    EXPECT_EQ(PowF(0.3f, 1.0f), 0.3f);
+    EXPECT_TRUE(std::isnan(PowF(-0.5f, 2.7f)));
+}
+
+TEST(PowF, MonotoneBeyondItsMargin) {
+    // v ≤ w·(1 − margin) ⇒ PowF(v) ≤ PowF(w), checked on dense neighbourhoods.
+    for (float e : {0.25f, 1.0f / 0.7f, 4.0f})
+        for (float w : {1e-4f, 0.013f, 0.37f, 0.9999f}) {
+            float pw = PowF(w, e);
+            float v = w * (1.0f - kPowMonotoneMargin);
+            for (int i = 0; i < 2000; ++i, v = std::nextafter(v, 0.0f))
+                ASSERT_LE(PowF(v, e), pw) << v << " " << w << " " << e;
+        }
+}
+
+TEST(PowF, SimdCopyIsBitIdentical) {
+    // The packet marcher's vector PowF equals the scalar one lane for lane, including
+    // denormals, zero, one, infinity and NaN.
+    std::vector<float> x;
+    for (int i = 0; i < 5000; ++i) x.push_back(HashUniform(5, i, 0) * 1.2f);
+    for (int i = 0; i < 200; ++i) x.push_back(std::ldexp(HashUniform(5, i, 1), -130));
+    for (float s : {0.0f, 1.0f, 1e-38f, 3e-39f, kInfinity, -0.5f, std::nanf("")}) x.push_back(s);
+    std::vector<float> out(x.size());
+    for (float e : {0.25f, 1.0f, 1.0f / 0.7f, 2.0f, 7.5f}) {
+        PowSimdForTest(x.data(), e, out.data(), x.size());
+        for (size_t i = 0; i < x.size(); ++i) {
+            float ref = PowF(x[i], e);
+            ASSERT_TRUE(std::memcmp(&ref, &out[i], 4) == 0) << x[i] << "^" << e;
+        }
     }
 }

@@ -1,0 +1,503 @@
+// Highway kernels of packet_march.h, compiled once per target by foreach_target and
+// picked at run time by HWY_DYNAMIC_DISPATCH.
+//
+// Layout: a tile's rays are queued in scanline order; LaneState holds the N rays in
+// flight as planes (one float or int per lane), loaded into vectors by MarchLanes, which
+// steps all lanes until enough of them have ended; their pixels are then written and the
+// lanes refilled (Refill, scalar: the reference's SetupRay), and the loop goes on.
+// One step of one lane is one sample of its ray, or one jump over empty space.
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "raymarch/packet_march.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+#include <hwy/highway.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <limits>
+
+#include "raymarch/empty_space.h"
+#include "raymarch/mip_attribute.h"
+#include "raymarch/packet_march.h"
+#include "raymarch/ray_setup.h"
+#include "raymarch/sampler.h"
+#include "raymarch/simd_pow-inl.h"
+#include "raymarch/voxel_fetch-inl.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace fluoray {
+namespace HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+using MF = hn::Mask<DF>;
+using MI = hn::Mask<DI>;
+
+constexpr size_t kLanes = hn::MaxLanes(DF());
+
+// Certified jumps stop this far (in voxels) short of the empty cube's exit faces: far
+// more than the rounding of p = o + t·d and of the face crossings t = (face − o)/d. (The
+// entry side needs no margin: the lane's own sample lies in the cube, and positions
+// computed in float move monotonically along the ray.)
+constexpr float kFaceMargin = 1.0f / 64.0f;
+
+// The rays in flight, one plane per quantity.
+struct LaneState {
+    HWY_ALIGN float ox[kLanes], oy[kLanes], oz[kLanes];  // origin, index space
+    HWY_ALIGN float dx[kLanes], dy[kLanes], dz[kLanes];  // direction, index space
+    HWY_ALIGN float ix[kLanes], iy[kLanes], iz[kLanes];  // 1/d (0 where d = 0)
+    HWY_ALIGN float t0[kLanes], dt[kLanes];
+    HWY_ALIGN float depth0[kLanes], depthPerT[kLanes];
+    HWY_ALIGN int32_t j[kLanes], n[kLanes];  // next sample; sample count (j ≥ n: ended)
+    HWY_ALIGN int32_t canSkip[kLanes];       // −1, or 0 for a direction too close to a face
+    HWY_ALIGN float c0[kLanes], c1[kLanes], c2[kLanes], c3[kLanes];  // DVR: acc; MIP: max
+    HWY_ALIGN float depth[kLanes];  // DVR: where alpha passes 0.5 (∞ until then)
+    HWY_ALIGN float surface[kLanes];
+    HWY_ALIGN float best[kLanes], bestV[kLanes], bestT[kLanes];  // MIP: the brightest sample
+    HWY_ALIGN float bx[kLanes], by[kLanes], bz[kLanes];
+    // MIP: v of the brightest sample, or below any v that could matter (see MarchLanes).
+    HWY_ALIGN float vBest[kLanes];
+    int pixel[kLanes];  // index in the tile's queue, −1 for an idle lane
+};
+
+// The frame's constants as vectors.
+struct Constants {
+    VF scale, bias, s, lo, hi, w, loW, hiW, offset, tMin, tMax, alpha, col0, col1, col2;
+    VF hiX, hiY, hiZ;
+    VI baseMaxX, baseMaxY, baseMaxZ, nearMaxX, nearMaxY, nearMaxZ, strideY, strideZ;
+    VI cellsX, cellsY, lastX, lastY, lastZ;
+    VF earlyTermination, tBoundMax;
+};
+
+Constants MakeConstants(const PacketFrame &f) {
+    const DF df;
+    const DI di;
+    const TransferFunctionConstants &tf = f.march->tf;
+    const glm::ivec3 n = f.view.size;
+    Constants c;
+    c.scale = hn::Set(df, f.view.normScale), c.bias = hn::Set(df, f.view.normBias);
+    c.s = hn::Set(df, tf.s), c.lo = hn::Set(df, tf.lo), c.hi = hn::Set(df, tf.hi);
+    c.w = hn::Set(df, tf.w), c.loW = hn::Set(df, tf.lo - tf.w), c.hiW = hn::Set(df, tf.hi + tf.w);
+    c.offset = hn::Set(df, tf.offset), c.tMin = hn::Set(df, tf.tMin), c.tMax = hn::Set(df, tf.tMax);
+    c.alpha = hn::Set(df, tf.alpha);
+    c.col0 = hn::Set(df, tf.color.r), c.col1 = hn::Set(df, tf.color.g);
+    c.col2 = hn::Set(df, tf.color.b);
+    c.hiX = hn::Set(df, float(n.x - 1)), c.hiY = hn::Set(df, float(n.y - 1));
+    c.hiZ = hn::Set(df, float(n.z - 1));
+    c.baseMaxX = hn::Set(di, n.x - 2), c.baseMaxY = hn::Set(di, n.y - 2);
+    c.baseMaxZ = hn::Set(di, n.z - 2);
+    c.nearMaxX = hn::Set(di, n.x - 1), c.nearMaxY = hn::Set(di, n.y - 1);
+    c.nearMaxZ = hn::Set(di, n.z - 1);
+    c.strideY = hn::Set(di, n.x), c.strideZ = hn::Set(di, n.x * n.y);
+    c.cellsX = hn::Set(di, f.cells.x), c.cellsY = hn::Set(di, f.cells.y);
+    c.lastX = hn::Set(di, f.cells.x - 1), c.lastY = hn::Set(di, f.cells.y - 1);
+    c.lastZ = hn::Set(di, f.cells.z - 1);
+    c.earlyTermination = hn::Set(df, f.march->settings.earlyTermination);
+    c.tBoundMax = hn::Set(df, f.tBoundMax);
+    return c;
+}
+
+// Steps 1–5 of the transfer function (EvaluateIntensity, no boundary term) per lane:
+// returns t, sets *v to the scaled value of step 1 and *pass to the lanes step 2 keeps.
+HWY_INLINE VF IntensityVec(const TransferFunctionConstants &tf, const Constants &c, VF x, VF *v,
+                           MF *pass) {
+    const DF df;
+    const VF one = hn::Set(df, 1.0f);
+    VF u = tf.invert ? hn::Sub(one, hn::Mul(c.s, x)) : hn::Mul(c.s, x);
+    *v = u;
+    MF reject = hn::Lt(u, c.loW);
+    if (tf.hi < 1.0f) reject = hn::Or(reject, hn::Gt(u, c.hiW));
+    *pass = hn::Not(reject);
+    if (tf.w > 0.0f) {
+        VF rampLo = hn::Mul(u, hn::Div(hn::Add(hn::Sub(u, c.lo), c.w), c.w));
+        VF ramped = hn::IfThenElse(hn::Lt(u, c.lo), rampLo, u);
+        if (tf.hi < 1.0f) {
+            VF rampHi = hn::Mul(u, hn::Div(hn::Sub(hn::Add(c.hi, c.w), u), c.w));
+            ramped =
+                hn::IfThenElse(hn::And(hn::Not(hn::Lt(u, c.lo)), hn::Gt(u, c.hi)), rampHi, ramped);
+        }
+        u = ramped;
+    }
+    // Clamp of core/math.h: v < lo ? lo : (v > hi ? hi : v).
+    VF q = hn::Div(u, c.offset);
+    q = hn::IfThenElse(hn::Lt(q, c.tMin), c.tMin, hn::IfThenElse(hn::Gt(q, c.tMax), c.tMax, q));
+    return PowVec(df, q, tf.e);
+}
+
+// Steps 6–7 (SampleColor, not solid) per lane: premultiplied colour and alpha.
+HWY_INLINE void ColorVec(const TransferFunctionConstants &tf, const Constants &c, VF t, VF *r,
+                         VF *g, VF *b, VF *a) {
+    const DF df;
+    const VF one = hn::Set(df, 1.0f);
+    VF tp = PowVec(df, t, tf.p);
+    VF as = tf.k == 1.0f ? tp : hn::Sub(one, PowVec(df, hn::Sub(one, tp), tf.k));
+    VF f = tf.colorByT ? hn::Mul(as, t) : as;
+    *r = hn::Mul(c.alpha, hn::Mul(c.col0, f));
+    *g = hn::Mul(c.alpha, hn::Mul(c.col1, f));
+    *b = hn::Mul(c.alpha, hn::Mul(c.col2, f));
+    *a = hn::Mul(c.alpha, as);
+}
+
+// The t of the last sample certainly inside the cube of cells [c − km1, c + km1] per
+// axis (clipped to the grid, whose first and last cells extend to infinity), as the
+// first sample after it: max(j + 1, jB + 1), or n when the ray never leaves the cube.
+HWY_INLINE VI JumpVec(const LaneState &s, const Constants &c, VI j, VI n, VI cx, VI cy, VI cz,
+                      VI km1) {
+    const DF df;
+    const DI di;
+    const VF inf = hn::Set(df, std::numeric_limits<float>::infinity());
+    const VI one = hn::Set(di, 1);
+    const VF margin = hn::Set(df, kFaceMargin);
+    auto axis = [&](VI cell, VI last, const float *o, const float *d, const float *inv) {
+        const VF dv = hn::Load(df, d), ov = hn::Load(df, o), iv = hn::Load(df, inv);
+        const MF pos = hn::Gt(dv, hn::Zero(df)), neg = hn::Lt(dv, hn::Zero(df));
+        const VI hiCell = hn::Add(cell, km1), loCell = hn::Sub(cell, km1);
+        const MF finite = hn::Or(hn::And(pos, hn::RebindMask(df, hn::Lt(hiCell, last))),
+                                 hn::And(neg, hn::RebindMask(df, hn::Gt(loCell, hn::Zero(di)))));
+        const VI faceCell = hn::IfThenElse(hn::RebindMask(di, pos), hn::Add(hiCell, one), loCell);
+        const VF face = hn::ConvertTo(df, hn::ShiftLeft<3>(faceCell));  // × kMacrocellSize
+        const VF tn = hn::Mul(hn::Sub(face, ov), iv);
+        return hn::IfThenElse(finite, hn::Sub(tn, hn::Mul(margin, hn::Abs(iv))), inf);
+    };
+    static_assert(kMacrocellSize == 8, "the jump shifts by log2 of the cell size");
+    VF hiT =
+        hn::Min(axis(cx, c.lastX, s.ox, s.dx, s.ix),
+                hn::Min(axis(cy, c.lastY, s.oy, s.dy, s.iy), axis(cz, c.lastZ, s.oz, s.dz, s.iz)));
+    const VF t0 = hn::Load(df, s.t0), dt = hn::Load(df, s.dt);
+    // floor((hi − t0)/Δt − ½), clamped to [−1, n] before the conversion (as CellWalk).
+    VF b = hn::Floor(hn::Sub(hn::Div(hn::Sub(hiT, t0), dt), hn::Set(df, 0.5f)));
+    b = hn::Min(hn::Max(b, hn::Set(df, -1.0f)), hn::ConvertTo(df, n));
+    VI jump = hn::Max(hn::Add(j, one), hn::Add(hn::ConvertTo(di, b), one));
+    return hn::IfThenElse(hn::RebindMask(di, hn::Eq(hiT, inf)), n, jump);
+}
+
+// Steps every lane until at most `keep` of them are still running, then stores the state.
+template <typename T, bool kDvr>
+void MarchLanes(const PacketFrame &f, const Constants &c, LaneState &s, size_t keep,
+                PacketStats *stats) {
+    const DF df;
+    const DI di;
+    const TransferFunctionConstants &tf = f.march->tf;
+    const bool linear = f.view.interpolation == Interpolation::Linear;
+    const bool wantSurface = f.march->settings.surfaceDepth;
+    const Fetch<T> fetch{static_cast<decltype(Fetch<T>::base)>(f.view.data),
+                         int32_t(f.view.bytes) - 4};
+    const VF half = hn::Set(df, 0.5f), one = hn::Set(df, 1.0f);
+    const VF inf = hn::Set(df, std::numeric_limits<float>::infinity());
+
+    VI j = hn::Load(di, s.j);
+    const VI n = hn::Load(di, s.n);
+    const MI skippable = hn::Ne(hn::Load(di, s.canSkip), hn::Zero(di));
+    const VF ox = hn::Load(df, s.ox), oy = hn::Load(df, s.oy), oz = hn::Load(df, s.oz);
+    const VF dx = hn::Load(df, s.dx), dy = hn::Load(df, s.dy), dz = hn::Load(df, s.dz);
+    const VF t0 = hn::Load(df, s.t0), dt = hn::Load(df, s.dt);
+    const VF depth0 = hn::Load(df, s.depth0), depthPerT = hn::Load(df, s.depthPerT);
+    VF c0 = hn::Load(df, s.c0), c1 = hn::Load(df, s.c1), c2 = hn::Load(df, s.c2),
+       c3 = hn::Load(df, s.c3);
+    VF depth = hn::Load(df, s.depth), surface = hn::Load(df, s.surface);
+    VF best = hn::Load(df, s.best), bestV = hn::Load(df, s.bestV), bestT = hn::Load(df, s.bestT);
+    VF bx = hn::Load(df, s.bx), by = hn::Load(df, s.by), bz = hn::Load(df, s.bz);
+    VF vBest = hn::Load(df, s.vBest);
+    const VF margin = hn::Set(df, kPowMonotoneMargin);
+    const bool monotone = tf.w == 0.0f && tf.boundary == 0.0f && tf.offset > 0.0f && tf.e > 0.0f &&
+                          tf.p > 0.0f && tf.k > 0.0f;
+
+    uint64_t steps = 0, laneSteps = 0, taken = 0;
+    MI running = hn::Lt(j, n);
+    while (hn::CountTrue(di, running) > keep) {
+        ++steps;
+        if (stats) laneSteps += hn::CountTrue(di, running);
+        // 1. The sample of each lane on the reference's grid, and its macrocell.
+        const VF t = hn::Add(t0, hn::Mul(hn::Add(hn::ConvertTo(df, j), half), dt));
+        const VF px = hn::Add(ox, hn::Mul(t, dx)), py = hn::Add(oy, hn::Mul(t, dy)),
+                 pz = hn::Add(oz, hn::Mul(t, dz));
+        VF qx, qy, qz;
+        VI ix, iy, iz;
+        ClampAxisVec(px, c.hiX, c.baseMaxX, &qx, &ix);
+        ClampAxisVec(py, c.hiY, c.baseMaxY, &qy, &iy);
+        ClampAxisVec(pz, c.hiZ, c.baseMaxZ, &qz, &iz);
+        const VI cx = hn::ShiftRight<3>(ix), cy = hn::ShiftRight<3>(iy), cz = hn::ShiftRight<3>(iz);
+        const VI cell = hn::Add(cx, hn::Mul(c.cellsX, hn::Add(cy, hn::Mul(c.cellsY, cz))));
+
+        // 2. Which lanes sample and which jump.
+        MI skip, live;
+        VI km1;
+        MF pending = hn::FirstN(df, 0);  // MIP: a surface depth is still wanted
+        if constexpr (kDvr) {
+            const VI k = hn::GatherIndex(di, f.emptyDistance, cell);
+            skip = hn::And(hn::Gt(k, hn::Zero(di)), skippable);
+            km1 = hn::Sub(k, hn::Set(di, 1));
+        } else {
+            // A cell is dead when its bound on t is at most the lane's maximum (ties keep the
+            // first sample), unless a surface depth is still wanted.
+            const VF bound = hn::GatherIndex(df, f.tBound, cell);
+            if (wantSurface) pending = hn::Eq(surface, inf);
+            MF dead = hn::And(hn::Le(bound, best), hn::Not(pending));
+            skip = hn::And(hn::RebindMask(di, dead), skippable);
+            km1 = hn::Zero(di);
+        }
+        live = hn::AndNot(skip, running);
+        // (skip is not masked by running: lanes that ended or idle still step, harmlessly,
+        // so that the next sample's address never waits on this sample's result.)
+
+        // 3. The live lanes' samples: the reference's loop body, per lane.
+        MI ended = hn::FirstN(di, 0);  // lanes that stop after this sample
+        VF x = hn::Zero(df);
+        if (!hn::AllFalse(di, live)) {
+            VF raw = linear ? SampleLinearVec(fetch, qx, qy, qz, ix, iy, iz, c.strideY, c.strideZ)
+                            : SampleNearestVec(fetch, px, py, pz, c.nearMaxX, c.nearMaxY,
+                                               c.nearMaxZ, c.strideY, c.strideZ);
+            x = hn::Add(hn::Mul(raw, c.scale), c.bias);
+            if constexpr (!kDvr) {
+                // t is monotone in v up to core/pow.h's margin, and the colour in t: a
+                // sample whose v is at most MipSkipBelow of the lane's maximum can change
+                // neither the maximum nor the per-component maximum colour. Only the rest
+                // need the curve.
+                if (monotone) {
+                    const VF u = tf.invert ? hn::Sub(one, hn::Mul(c.s, x)) : hn::Mul(c.s, x);
+                    // MipSkipBelow per lane.
+                    const VF below = hn::Sub(vBest, hn::Mul(hn::Abs(vBest), margin));
+                    const MF cand =
+                        hn::And(hn::RebindMask(df, live), hn::Or(hn::Gt(u, below), pending));
+                    live = hn::RebindMask(di, cand);
+                }
+            }
+        }
+        if (!hn::AllFalse(di, live)) {
+            if (stats) taken += hn::CountTrue(di, live);
+            VF v;
+            MF pass;
+            const VF tt = IntensityVec(tf, c, x, &v, &pass);
+            pass = hn::And(pass, hn::RebindMask(df, live));
+            VF r, g, b, a;
+            ColorVec(tf, c, tt, &r, &g, &b, &a);
+            const VF here = hn::Add(depth0, hn::Mul(t, depthPerT));
+            if constexpr (kDvr) {
+                if (wantSurface) {
+                    MF first =
+                        hn::And(hn::And(pass, hn::Eq(surface, inf)),
+                                hn::Ge(hn::Mul(hn::Mul(tt, tt), c.alpha), hn::Set(df, 0.05f)));
+                    surface = hn::IfThenElse(first, here, surface);
+                }
+                // Front-to-back "over" on premultiplied colour.
+                const VF transmit = hn::Sub(one, c3);
+                c0 = hn::IfThenElse(pass, hn::Add(c0, hn::Mul(transmit, r)), c0);
+                c1 = hn::IfThenElse(pass, hn::Add(c1, hn::Mul(transmit, g)), c1);
+                c2 = hn::IfThenElse(pass, hn::Add(c2, hn::Mul(transmit, b)), c2);
+                c3 = hn::IfThenElse(pass, hn::Add(c3, hn::Mul(transmit, a)), c3);
+                const MF passes = hn::And(pass, hn::And(hn::Eq(depth, inf), hn::Gt(c3, half)));
+                depth = hn::IfThenElse(passes, here, depth);
+                ended = hn::RebindMask(di, hn::And(pass, hn::Ge(c3, c.earlyTermination)));
+            } else {
+                c0 = hn::IfThenElse(pass, hn::Max(c0, r), c0);
+                c1 = hn::IfThenElse(pass, hn::Max(c1, g), c1);
+                c2 = hn::IfThenElse(pass, hn::Max(c2, b), c2);
+                c3 = hn::IfThenElse(pass, hn::Max(c3, a), c3);
+                if (wantSurface) {
+                    MF first =
+                        hn::And(hn::And(pass, pending),
+                                hn::Ge(hn::Mul(hn::Mul(tt, tt), c.alpha), hn::Set(df, 0.05f)));
+                    surface = hn::IfThenElse(first, here, surface);
+                    pending = hn::Eq(surface, inf);
+                }
+                // The brightest sample (first one on ties) carries depth and the attribute.
+                const MF better = hn::And(pass, hn::Gt(tt, best));
+                best = hn::IfThenElse(better, tt, best);
+                bestV = hn::IfThenElse(better, v, bestV);
+                vBest = hn::IfThenElse(better, v, vBest);
+                bestT = hn::IfThenElse(better, t, bestT);
+                bx = hn::IfThenElse(better, px, bx);
+                by = hn::IfThenElse(better, py, by);
+                bz = hn::IfThenElse(better, pz, bz);
+                // No later sample can beat the bound of the whole volume.
+                const MF done =
+                    hn::And(hn::And(hn::Gt(best, hn::Zero(df)), hn::Ge(best, c.tBoundMax)),
+                            hn::Not(pending));
+                ended = hn::RebindMask(di, hn::And(done, hn::RebindMask(df, live)));
+            }
+        }
+
+        // 4. Advance: the next sample, a jump, or the end.
+        VI next = hn::Add(j, hn::Set(di, 1));
+        if (!hn::AllFalse(di, skip))
+            next = hn::IfThenElse(skip, JumpVec(s, c, j, n, cx, cy, cz, km1), next);
+        next = hn::Min(next, n);
+        j = next;
+        running = hn::AndNot(ended, hn::And(running, hn::Lt(j, n)));
+    }
+    if (stats) stats->steps += steps, stats->laneSteps += laneSteps, stats->samplesTaken += taken;
+    hn::Store(hn::IfThenElse(running, j, n), di, s.j);  // j ≥ n: the ray has ended
+    hn::Store(c0, df, s.c0), hn::Store(c1, df, s.c1), hn::Store(c2, df, s.c2);
+    hn::Store(c3, df, s.c3);
+    hn::Store(depth, df, s.depth), hn::Store(surface, df, s.surface);
+    hn::Store(best, df, s.best), hn::Store(bestV, df, s.bestV), hn::Store(bestT, df, s.bestT);
+    hn::Store(bx, df, s.bx), hn::Store(by, df, s.by), hn::Store(bz, df, s.bz);
+    hn::Store(vBest, df, s.vBest);
+}
+
+// The tile's pixel q, as a (x, y) and an index of the image.
+struct TilePixels {
+    ROI tile;
+    int width;
+    int Count() const { return (tile.x1 - tile.x0) * (tile.y1 - tile.y0); }
+    int X(int q) const { return tile.x0 + q % width; }
+    int Y(int q) const { return tile.y0 + q / width; }
+};
+
+// Writes a ray's results (the layout of RenderChannel's images).
+void WritePixel(ChannelImage *out, int x, int y, const PixelResult &px) {
+    Image &img = out->image;
+    size_t i = img.Index(x, y);
+    img.SetPixel(x, y, px.rgba);
+    img.depth[i] = px.depth;
+    if (out->HasMipData()) {
+        out->maxValue[i] = px.maxValue;
+        out->attribute[i] = px.attribute;
+    }
+    if (!out->surfaceDepth.empty()) out->surfaceDepth[i] = px.surfaceDepth;
+}
+
+// Lane `l`'s ray, finished: its pixel's results.
+template <typename T, bool kDvr>
+PixelResult Finish(const PacketFrame &f, const LaneState &s, int l) {
+    PixelResult px;
+    px.rgba = glm::vec4(s.c0[l], s.c1[l], s.c2[l], s.c3[l]);
+    px.surfaceDepth = s.surface[l];
+    if constexpr (kDvr) {
+        px.depth = s.depth[l];
+    } else if (s.best[l] > 0.0f) {
+        px.maxValue = s.best[l];
+        px.depth = s.depth0[l] + s.bestT[l] * s.depthPerT[l];
+        if (f.march->settings.mode == RenderMode::Cmip) {
+            const VoxelGrid<T> grid(*f.march->volume);
+            px.attribute =
+                MipAttribute(*f.march, grid, s.bestV[l], glm::vec3(s.bx[l], s.by[l], s.bz[l]));
+        }
+    }
+    return px;
+}
+
+// Puts the next ray of the queue that meets the volume into lane l (rays that miss are
+// written at once), or makes the lane idle.
+void Refill(const PacketFrame &f, const TilePixels &tp, int *next, LaneState &s, int l,
+            ChannelImage *out) {
+    const MarchContext &ctx = *f.march;
+    const float inf = std::numeric_limits<float>::infinity();
+    while (*next < tp.Count()) {
+        const int q = (*next)++;
+        const int x = tp.X(q), y = tp.Y(q);
+        const Ray ray = ctx.camera.GenerateRay(x + 0.5, y + 0.5);
+        const RaySetup r = SetupRay(ray, ctx);
+        if (!r.hit) {
+            WritePixel(out, x, y, PixelResult{});
+            continue;
+        }
+        s.pixel[l] = q;
+        s.ox[l] = r.oIndex.x, s.oy[l] = r.oIndex.y, s.oz[l] = r.oIndex.z;
+        s.dx[l] = r.dIndex.x, s.dy[l] = r.dIndex.y, s.dz[l] = r.dIndex.z;
+        bool ok = true;  // as CellWalk: no skipping for a direction this close to a face plane
+        float *inv[3] = {&s.ix[l], &s.iy[l], &s.iz[l]};
+        for (int a = 0; a < 3; ++a) {
+            float d = r.dIndex[a];
+            *inv[a] = d != 0.0f ? 1.0f / d : 0.0f;
+            if (d != 0.0f && !(std::fabs(*inv[a]) < 1e20f)) ok = false;
+        }
+        s.canSkip[l] = ok ? -1 : 0;
+        s.t0[l] = r.t0, s.dt[l] = r.dt;
+        s.depth0[l] = r.depth0, s.depthPerT[l] = r.depthPerT;
+        s.j[l] = 0, s.n[l] = r.samples;
+        s.c0[l] = s.c1[l] = s.c2[l] = s.c3[l] = 0.0f;
+        s.depth[l] = inf, s.surface[l] = inf;
+        s.best[l] = s.bestV[l] = s.bestT[l] = 0.0f;
+        s.bx[l] = s.by[l] = s.bz[l] = 0.0f;
+        // Before any maximum, v ≤ 0 gives t = 0 when ε = 0, which changes nothing.
+        s.vBest[l] = ctx.tf.tMin > 0.0f ? -inf : 0.0f;
+        return;
+    }
+    // Idle: no samples, and a harmless ray (its positions clamp into the volume).
+    s.pixel[l] = -1;
+    s.j[l] = s.n[l] = 0;
+    s.ox[l] = s.oy[l] = s.oz[l] = s.dx[l] = s.dy[l] = s.dz[l] = 0.0f;
+    s.ix[l] = s.iy[l] = s.iz[l] = 0.0f;
+    s.t0[l] = 0.0f, s.dt[l] = 1.0f;
+    s.canSkip[l] = 0;
+}
+
+template <typename T, bool kDvr>
+void MarchTileTyped(const PacketFrame &f, ROI tile, ChannelImage *out, PacketStats *stats) {
+    const size_t N = hn::Lanes(DF());
+    const Constants c = MakeConstants(f);
+    const TilePixels tp{tile, tile.x1 - tile.x0};
+    LaneState s;
+    int next = 0;
+    for (size_t l = 0; l < N; ++l) Refill(f, tp, &next, s, int(l), out);
+    // Refill once a quarter of the lanes are free (fewer stops, a fuller vector).
+    const size_t batch = std::max<size_t>(1, N / 4);
+    for (;;) {
+        size_t busy = 0;
+        for (size_t l = 0; l < N; ++l) busy += s.pixel[l] >= 0;
+        if (busy == 0) break;
+        const bool more = next < tp.Count();
+        MarchLanes<T, kDvr>(f, c, s, more ? busy - std::min(batch, busy) : 0, stats);
+        for (size_t l = 0; l < N; ++l) {
+            if (s.pixel[l] < 0 || s.j[l] < s.n[l]) continue;
+            const int q = s.pixel[l];
+            WritePixel(out, tp.X(q), tp.Y(q), Finish<T, kDvr>(f, s, int(l)));
+            Refill(f, tp, &next, s, int(l), out);
+        }
+    }
+}
+
+void MarchTile(const PacketFrame &f, ROI tile, ChannelImage *out, PacketStats *stats) {
+    const bool dvr = f.march->settings.mode == RenderMode::Dvr;
+    switch (f.view.type) {
+        case VoxelType::U8:
+            return dvr ? MarchTileTyped<uint8_t, true>(f, tile, out, stats)
+                       : MarchTileTyped<uint8_t, false>(f, tile, out, stats);
+        case VoxelType::U16:
+            return dvr ? MarchTileTyped<uint16_t, true>(f, tile, out, stats)
+                       : MarchTileTyped<uint16_t, false>(f, tile, out, stats);
+        case VoxelType::F32:
+            return dvr ? MarchTileTyped<float, true>(f, tile, out, stats)
+                       : MarchTileTyped<float, false>(f, tile, out, stats);
+    }
+}
+
+void PowRow(const float *x, float e, float *out, size_t n) {
+    const DF df;
+    const size_t N = hn::Lanes(df);
+    HWY_ALIGN float buf[kLanes];
+    for (size_t i = 0; i < n; i += N) {
+        const size_t m = std::min(N, n - i);
+        std::fill(buf, buf + N, 1.0f);
+        std::copy(x + i, x + i + m, buf);
+        hn::Store(PowVec(df, hn::Load(df, buf), e), df, buf);
+        std::copy(buf, buf + m, out + i);
+    }
+}
+
+}  // namespace HWY_NAMESPACE
+}  // namespace fluoray
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace fluoray {
+
+HWY_EXPORT(MarchTile);
+HWY_EXPORT(PowRow);
+
+bool PacketMarchSupports(const MarchContext &ctx, const VoxelView &view) {
+    if (!SimdSampleSupports(view)) return false;
+    if (ctx.settings.mode == RenderMode::Dvr)
+        return !ctx.tf.solid && !ctx.shading && ctx.tf.boundary == 0.0f && ctx.settings.fog == 0.0f;
+    return true;
+}
+
+void RenderTilePacket(const PacketFrame &frame, ROI tile, ChannelImage *out, PacketStats *stats) {
+    HWY_DYNAMIC_DISPATCH(MarchTile)(frame, tile, out, stats);
+}
+
+void PowSimdForTest(const float *x, float e, float *out, size_t n) {
+    HWY_DYNAMIC_DISPATCH(PowRow)(x, e, out, n);
+}
+
+}  // namespace fluoray
+#endif  // HWY_ONCE

@@ -1,0 +1,58 @@
+// The packet marcher: the fast marcher's inner engine for the common cases (DVR without
+// shading, fog or boundary; MIP and colour-mapped MIP), marching one ray per SIMD lane
+// (16 on AVX-512), every lane one sample per step. Lanes are refilled from the tile's
+// pixel queue as their rays end, so a vector stays full however long each ray is.
+//
+// Exactness: each lane does the reference's arithmetic (raymarch/integrator.cpp) on the
+// reference's sample grid, operation for operation — the same positions, the same
+// trilinear lerps (raymarch/voxel_fetch-inl.h), the same transfer function with the same
+// x^e (core/pow.h and its SIMD copy raymarch/simd_pow-inl.h), the same "over" — so the
+// image is bit-identical to the reference's, for every thread count (a pixel never sees
+// another lane's data). Empty space is skipped per lane by the sample's own macrocell
+// (raymarch/empty_space.h): a lane whose sample lies in a cell that cannot contribute
+// jumps to the last sample certainly inside the empty cube around it (DVR: the Chebyshev
+// empty distance; MIP: the cell, when its bound is at most the lane's maximum).
+//
+// RenderChannelFast (raymarch/fast_march.h) calls this when PacketMarchSupports says yes.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "core/image.h"
+#include "core/parallel.h"
+#include "raymarch/integrator.h"
+#include "raymarch/simd_sample.h"
+
+namespace fluoray {
+
+// What the packet marcher reads, set up once per channel and frame.
+struct PacketFrame {
+    const MarchContext *march = nullptr;
+    VoxelView view;
+    glm::ivec3 cells{0};  // the macrocell grid's size
+    // DVR: EmptyDistance per cell, widened to int32 so that a gather can read it.
+    const int32_t *emptyDistance = nullptr;
+    // MIP modes: MipCellBound per cell and its maximum over the grid.
+    const float *tBound = nullptr;
+    float tBoundMax = kInfinity;
+};
+
+// What the packet marcher did (summed over a tile), for benchmarks.
+struct PacketStats {
+    uint64_t steps = 0;         // vector steps
+    uint64_t laneSteps = 0;     // lanes busy in those steps (cell look-ups)
+    uint64_t samplesTaken = 0;  // samples computed (lanes that sampled)
+};
+
+// True for DVR without shading, fog, boundary extraction or solid mode, and for MIP and
+// colour-mapped MIP (any attribute), on volumes the SIMD kernel reads (simd_sample.h).
+bool PacketMarchSupports(const MarchContext &ctx, const VoxelView &view);
+
+// Renders the tile's pixels of *out (layout as RenderChannel's). stats may be null.
+void RenderTilePacket(const PacketFrame &frame, ROI tile, ChannelImage *out, PacketStats *stats);
+
+// out[i] = PowF(x[i], e) (core/pow.h) by the SIMD copy, for tests.
+void PowSimdForTest(const float *x, float e, float *out, size_t n);
+
+}  // namespace fluoray
