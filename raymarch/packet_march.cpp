@@ -95,17 +95,20 @@ Constants MakeConstants(const PacketFrame &f) {
     return c;
 }
 
-// Steps 1–5 of the transfer function (EvaluateIntensity, no boundary term) per lane:
-// returns t, sets *v to the scaled value of step 1 and *pass to the lanes step 2 keeps.
-HWY_INLINE VF IntensityVec(const TransferFunctionConstants &tf, const Constants &c, VF x, VF *v,
-                           MF *pass) {
+// Steps 1–2 of the transfer function (EvaluateIntensity) per lane: the scaled value v
+// (*v) and the lanes the thresholds keep.
+HWY_INLINE MF ThresholdVec(const TransferFunctionConstants &tf, const Constants &c, VF x, VF *v) {
     const DF df;
-    const VF one = hn::Set(df, 1.0f);
-    VF u = tf.invert ? hn::Sub(one, hn::Mul(c.s, x)) : hn::Mul(c.s, x);
+    const VF u = tf.invert ? hn::Sub(hn::Set(df, 1.0f), hn::Mul(c.s, x)) : hn::Mul(c.s, x);
     *v = u;
     MF reject = hn::Lt(u, c.loW);
     if (tf.hi < 1.0f) reject = hn::Or(reject, hn::Gt(u, c.hiW));
-    *pass = hn::Not(reject);
+    return hn::Not(reject);
+}
+
+// Steps 3–5 (no boundary term): the curve value t of the scaled value v.
+HWY_INLINE VF CurveVec(const TransferFunctionConstants &tf, const Constants &c, VF u) {
+    const DF df;
     if (tf.w > 0.0f) {
         VF rampLo = hn::Mul(u, hn::Div(hn::Add(hn::Sub(u, c.lo), c.w), c.w));
         VF ramped = hn::IfThenElse(hn::Lt(u, c.lo), rampLo, u);
@@ -169,42 +172,81 @@ HWY_INLINE VI JumpVec(const LaneState &s, const Constants &c, VI j, VI n, VI cx,
     return hn::IfThenElse(hn::RebindMask(di, hn::Eq(hiT, inf)), n, jump);
 }
 
-// Steps every lane until at most `keep` of them are still running, then stores the state.
+// N rays in flight as vectors: loaded from a LaneState, stepped, stored back.
 template <typename T, bool kDvr>
-void MarchLanes(const PacketFrame &f, const Constants &c, LaneState &s, size_t keep,
-                PacketStats *stats) {
-    const DF df;
-    const DI di;
-    const TransferFunctionConstants &tf = f.march->tf;
-    const bool linear = f.view.interpolation == Interpolation::Linear;
-    const bool wantSurface = f.march->settings.surfaceDepth;
-    const Fetch<T> fetch{static_cast<decltype(Fetch<T>::base)>(f.view.data),
-                         int32_t(f.view.bytes) - 4};
-    const VF half = hn::Set(df, 0.5f), one = hn::Set(df, 1.0f);
-    const VF inf = hn::Set(df, std::numeric_limits<float>::infinity());
-
-    VI j = hn::Load(di, s.j);
-    const VI n = hn::Load(di, s.n);
-    const MI skippable = hn::Ne(hn::Load(di, s.canSkip), hn::Zero(di));
-    const VF ox = hn::Load(df, s.ox), oy = hn::Load(df, s.oy), oz = hn::Load(df, s.oz);
-    const VF dx = hn::Load(df, s.dx), dy = hn::Load(df, s.dy), dz = hn::Load(df, s.dz);
-    const VF t0 = hn::Load(df, s.t0), dt = hn::Load(df, s.dt);
-    const VF depth0 = hn::Load(df, s.depth0), depthPerT = hn::Load(df, s.depthPerT);
-    VF c0 = hn::Load(df, s.c0), c1 = hn::Load(df, s.c1), c2 = hn::Load(df, s.c2),
-       c3 = hn::Load(df, s.c3);
-    VF depth = hn::Load(df, s.depth), surface = hn::Load(df, s.surface);
-    VF best = hn::Load(df, s.best), bestV = hn::Load(df, s.bestV), bestT = hn::Load(df, s.bestT);
-    VF bx = hn::Load(df, s.bx), by = hn::Load(df, s.by), bz = hn::Load(df, s.bz);
-    VF vBest = hn::Load(df, s.vBest);
-    const VF margin = hn::Set(df, kPowMonotoneMargin);
-    const bool monotone = tf.w == 0.0f && tf.boundary == 0.0f && tf.offset > 0.0f && tf.e > 0.0f &&
-                          tf.p > 0.0f && tf.k > 0.0f;
-
+struct Packet {
+    const PacketFrame &f;
+    const Constants &c;
+    const TransferFunctionConstants &tf;
+    LaneState &s;
+    const bool counting, linear, wantSurface, monotone;
+    const Fetch<T> fetch;
+    const VF half, one, inf, margin;
+    // The lanes' rays.
+    VI j, n;
+    MI skippable, running;
+    VF ox, oy, oz, dx, dy, dz, t0, dt, depth0, depthPerT;
+    // What they have gathered (LaneState's fields of the same names).
+    VF c0, c1, c2, c3, depth, surface, best, bestV, bestT, bx, by, bz, vBest;
     uint64_t steps = 0, laneSteps = 0, taken = 0;
-    MI running = hn::Lt(j, n);
-    while (hn::CountTrue(di, running) > keep) {
+
+    Packet(const PacketFrame &frame, const Constants &constants, LaneState &state, bool count)
+        : f(frame),
+          c(constants),
+          tf(frame.march->tf),
+          s(state),
+          counting(count),
+          linear(frame.view.interpolation == Interpolation::Linear),
+          wantSurface(frame.march->settings.surfaceDepth),
+          // t is monotone in v (MarchLanes, step 3) without a soft ramp or boundary term.
+          monotone(tf.w == 0.0f && tf.boundary == 0.0f && tf.offset > 0.0f && tf.e > 0.0f &&
+                   tf.p > 0.0f && tf.k > 0.0f),
+          fetch{static_cast<decltype(Fetch<T>::base)>(frame.view.data),
+                int32_t(frame.view.bytes) - 4},
+          half(hn::Set(DF(), 0.5f)),
+          one(hn::Set(DF(), 1.0f)),
+          inf(hn::Set(DF(), std::numeric_limits<float>::infinity())),
+          margin(hn::Set(DF(), kPowMonotoneMargin)) {
+        const DF df;
+        const DI di;
+        j = hn::Load(di, s.j), n = hn::Load(di, s.n);
+        skippable = hn::Ne(hn::Load(di, s.canSkip), hn::Zero(di));
+        running = hn::Lt(j, n);
+        ox = hn::Load(df, s.ox), oy = hn::Load(df, s.oy), oz = hn::Load(df, s.oz);
+        dx = hn::Load(df, s.dx), dy = hn::Load(df, s.dy), dz = hn::Load(df, s.dz);
+        t0 = hn::Load(df, s.t0), dt = hn::Load(df, s.dt);
+        depth0 = hn::Load(df, s.depth0), depthPerT = hn::Load(df, s.depthPerT);
+        c0 = hn::Load(df, s.c0), c1 = hn::Load(df, s.c1), c2 = hn::Load(df, s.c2);
+        c3 = hn::Load(df, s.c3);
+        depth = hn::Load(df, s.depth), surface = hn::Load(df, s.surface);
+        best = hn::Load(df, s.best), bestV = hn::Load(df, s.bestV), bestT = hn::Load(df, s.bestT);
+        bx = hn::Load(df, s.bx), by = hn::Load(df, s.by), bz = hn::Load(df, s.bz);
+        vBest = hn::Load(df, s.vBest);
+    }
+
+    size_t Running() const { return hn::CountTrue(DI(), running); }
+
+    // Back to the LaneState; ended rays get j = n.
+    void Store(PacketStats *stats) {
+        const DF df;
+        const DI di;
+        if (stats)
+            stats->steps += steps, stats->laneSteps += laneSteps, stats->samplesTaken += taken;
+        hn::Store(hn::IfThenElse(running, j, n), di, s.j);
+        hn::Store(c0, df, s.c0), hn::Store(c1, df, s.c1), hn::Store(c2, df, s.c2);
+        hn::Store(c3, df, s.c3);
+        hn::Store(depth, df, s.depth), hn::Store(surface, df, s.surface);
+        hn::Store(best, df, s.best), hn::Store(bestV, df, s.bestV), hn::Store(bestT, df, s.bestT);
+        hn::Store(bx, df, s.bx), hn::Store(by, df, s.by), hn::Store(bz, df, s.bz);
+        hn::Store(vBest, df, s.vBest);
+    }
+
+    // One sample (or jump) of every running lane.
+    HWY_INLINE void Step() {
+        const DF df;
+        const DI di;
         ++steps;
-        if (stats) laneSteps += hn::CountTrue(di, running);
+        if (counting) laneSteps += hn::CountTrue(di, running);
         // 1. The sample of each lane on the reference's grid, and its macrocell.
         const VF t = hn::Add(t0, hn::Mul(hn::Add(hn::ConvertTo(df, j), half), dt));
         const VF px = hn::Add(ox, hn::Mul(t, dx)), py = hn::Add(oy, hn::Mul(t, dy)),
@@ -262,56 +304,57 @@ void MarchLanes(const PacketFrame &f, const Constants &c, LaneState &s, size_t k
             }
         }
         if (!hn::AllFalse(di, live)) {
-            if (stats) taken += hn::CountTrue(di, live);
+            if (counting) taken += hn::CountTrue(di, live);
             VF v;
-            MF pass;
-            const VF tt = IntensityVec(tf, c, x, &v, &pass);
-            pass = hn::And(pass, hn::RebindMask(df, live));
-            VF r, g, b, a;
-            ColorVec(tf, c, tt, &r, &g, &b, &a);
-            const VF here = hn::Add(depth0, hn::Mul(t, depthPerT));
-            if constexpr (kDvr) {
-                if (wantSurface) {
-                    MF first =
-                        hn::And(hn::And(pass, hn::Eq(surface, inf)),
-                                hn::Ge(hn::Mul(hn::Mul(tt, tt), c.alpha), hn::Set(df, 0.05f)));
-                    surface = hn::IfThenElse(first, here, surface);
+            const MF pass = hn::And(ThresholdVec(tf, c, x, &v), hn::RebindMask(df, live));
+            if (!hn::AllFalse(df, pass)) {  // (else every sample was rejected)
+                const VF tt = CurveVec(tf, c, v);
+                VF r, g, b, a;
+                ColorVec(tf, c, tt, &r, &g, &b, &a);
+                const VF here = hn::Add(depth0, hn::Mul(t, depthPerT));
+                if constexpr (kDvr) {
+                    if (wantSurface) {
+                        MF first =
+                            hn::And(hn::And(pass, hn::Eq(surface, inf)),
+                                    hn::Ge(hn::Mul(hn::Mul(tt, tt), c.alpha), hn::Set(df, 0.05f)));
+                        surface = hn::IfThenElse(first, here, surface);
+                    }
+                    // Front-to-back "over" on premultiplied colour.
+                    const VF transmit = hn::Sub(one, c3);
+                    c0 = hn::IfThenElse(pass, hn::Add(c0, hn::Mul(transmit, r)), c0);
+                    c1 = hn::IfThenElse(pass, hn::Add(c1, hn::Mul(transmit, g)), c1);
+                    c2 = hn::IfThenElse(pass, hn::Add(c2, hn::Mul(transmit, b)), c2);
+                    c3 = hn::IfThenElse(pass, hn::Add(c3, hn::Mul(transmit, a)), c3);
+                    const MF passes = hn::And(pass, hn::And(hn::Eq(depth, inf), hn::Gt(c3, half)));
+                    depth = hn::IfThenElse(passes, here, depth);
+                    ended = hn::RebindMask(di, hn::And(pass, hn::Ge(c3, c.earlyTermination)));
+                } else {
+                    c0 = hn::IfThenElse(pass, hn::Max(c0, r), c0);
+                    c1 = hn::IfThenElse(pass, hn::Max(c1, g), c1);
+                    c2 = hn::IfThenElse(pass, hn::Max(c2, b), c2);
+                    c3 = hn::IfThenElse(pass, hn::Max(c3, a), c3);
+                    if (wantSurface) {
+                        MF first =
+                            hn::And(hn::And(pass, pending),
+                                    hn::Ge(hn::Mul(hn::Mul(tt, tt), c.alpha), hn::Set(df, 0.05f)));
+                        surface = hn::IfThenElse(first, here, surface);
+                        pending = hn::Eq(surface, inf);
+                    }
+                    // The brightest sample (first one on ties) carries depth and the attribute.
+                    const MF better = hn::And(pass, hn::Gt(tt, best));
+                    best = hn::IfThenElse(better, tt, best);
+                    bestV = hn::IfThenElse(better, v, bestV);
+                    vBest = hn::IfThenElse(better, v, vBest);
+                    bestT = hn::IfThenElse(better, t, bestT);
+                    bx = hn::IfThenElse(better, px, bx);
+                    by = hn::IfThenElse(better, py, by);
+                    bz = hn::IfThenElse(better, pz, bz);
+                    // No later sample can beat the bound of the whole volume.
+                    const MF done =
+                        hn::And(hn::And(hn::Gt(best, hn::Zero(df)), hn::Ge(best, c.tBoundMax)),
+                                hn::Not(pending));
+                    ended = hn::RebindMask(di, hn::And(done, hn::RebindMask(df, live)));
                 }
-                // Front-to-back "over" on premultiplied colour.
-                const VF transmit = hn::Sub(one, c3);
-                c0 = hn::IfThenElse(pass, hn::Add(c0, hn::Mul(transmit, r)), c0);
-                c1 = hn::IfThenElse(pass, hn::Add(c1, hn::Mul(transmit, g)), c1);
-                c2 = hn::IfThenElse(pass, hn::Add(c2, hn::Mul(transmit, b)), c2);
-                c3 = hn::IfThenElse(pass, hn::Add(c3, hn::Mul(transmit, a)), c3);
-                const MF passes = hn::And(pass, hn::And(hn::Eq(depth, inf), hn::Gt(c3, half)));
-                depth = hn::IfThenElse(passes, here, depth);
-                ended = hn::RebindMask(di, hn::And(pass, hn::Ge(c3, c.earlyTermination)));
-            } else {
-                c0 = hn::IfThenElse(pass, hn::Max(c0, r), c0);
-                c1 = hn::IfThenElse(pass, hn::Max(c1, g), c1);
-                c2 = hn::IfThenElse(pass, hn::Max(c2, b), c2);
-                c3 = hn::IfThenElse(pass, hn::Max(c3, a), c3);
-                if (wantSurface) {
-                    MF first =
-                        hn::And(hn::And(pass, pending),
-                                hn::Ge(hn::Mul(hn::Mul(tt, tt), c.alpha), hn::Set(df, 0.05f)));
-                    surface = hn::IfThenElse(first, here, surface);
-                    pending = hn::Eq(surface, inf);
-                }
-                // The brightest sample (first one on ties) carries depth and the attribute.
-                const MF better = hn::And(pass, hn::Gt(tt, best));
-                best = hn::IfThenElse(better, tt, best);
-                bestV = hn::IfThenElse(better, v, bestV);
-                vBest = hn::IfThenElse(better, v, vBest);
-                bestT = hn::IfThenElse(better, t, bestT);
-                bx = hn::IfThenElse(better, px, bx);
-                by = hn::IfThenElse(better, py, by);
-                bz = hn::IfThenElse(better, pz, bz);
-                // No later sample can beat the bound of the whole volume.
-                const MF done =
-                    hn::And(hn::And(hn::Gt(best, hn::Zero(df)), hn::Ge(best, c.tBoundMax)),
-                            hn::Not(pending));
-                ended = hn::RebindMask(di, hn::And(done, hn::RebindMask(df, live)));
             }
         }
 
@@ -323,14 +366,26 @@ void MarchLanes(const PacketFrame &f, const Constants &c, LaneState &s, size_t k
         j = next;
         running = hn::AndNot(ended, hn::And(running, hn::Lt(j, n)));
     }
-    if (stats) stats->steps += steps, stats->laneSteps += laneSteps, stats->samplesTaken += taken;
-    hn::Store(hn::IfThenElse(running, j, n), di, s.j);  // j ≥ n: the ray has ended
-    hn::Store(c0, df, s.c0), hn::Store(c1, df, s.c1), hn::Store(c2, df, s.c2);
-    hn::Store(c3, df, s.c3);
-    hn::Store(depth, df, s.depth), hn::Store(surface, df, s.surface);
-    hn::Store(best, df, s.best), hn::Store(bestV, df, s.bestV), hn::Store(bestT, df, s.bestT);
-    hn::Store(bx, df, s.bx), hn::Store(by, df, s.by), hn::Store(bz, df, s.bz);
-    hn::Store(vBest, df, s.vBest);
+};
+
+// Steps the packets of `states` together (their loads overlap: one packet's gathers
+// proceed while the other's wait) until one of them has at most keep[i] rays running.
+template <typename T, bool kDvr, size_t kPackets>
+void MarchLanes(const PacketFrame &f, const Constants &c, LaneState *states, const size_t *keep,
+                PacketStats *stats) {
+    if constexpr (kPackets == 1) {
+        Packet<T, kDvr> a(f, c, states[0], stats != nullptr);
+        while (a.Running() > keep[0]) a.Step();
+        a.Store(stats);
+    } else {
+        Packet<T, kDvr> a(f, c, states[0], stats != nullptr), b(f, c, states[1], stats != nullptr);
+        while (a.Running() > keep[0] && b.Running() > keep[1]) {
+            a.Step();
+            b.Step();
+        }
+        a.Store(stats);
+        b.Store(stats);
+    }
 }
 
 // The tile's pixel q, as a (x, y) and an index of the image.
@@ -426,23 +481,33 @@ void MarchTileTyped(const PacketFrame &f, ROI tile, ChannelImage *out, PacketSta
     const size_t N = hn::Lanes(DF());
     const Constants c = MakeConstants(f);
     const TilePixels tp{tile, tile.x1 - tile.x0};
-    LaneState s;
+    // Two packets in flight, so that the gathers of one overlap the work of the other.
+    LaneState s[2];
     int next = 0;
-    for (size_t l = 0; l < N; ++l) Refill(f, tp, &next, s, int(l), out);
-    // Refill once a quarter of the lanes are free (fewer stops, a fuller vector).
+    for (LaneState &p : s)
+        for (size_t l = 0; l < N; ++l) Refill(f, tp, &next, p, int(l), out);
+    // Refill once a quarter of a packet's lanes are free (fewer stops, a fuller vector).
     const size_t batch = std::max<size_t>(1, N / 4);
     for (;;) {
-        size_t busy = 0;
-        for (size_t l = 0; l < N; ++l) busy += s.pixel[l] >= 0;
-        if (busy == 0) break;
+        size_t busy[2] = {0, 0}, keep[2];
+        for (int p = 0; p < 2; ++p)
+            for (size_t l = 0; l < N; ++l) busy[p] += s[p].pixel[l] >= 0;
+        if (busy[0] + busy[1] == 0) break;
         const bool more = next < tp.Count();
-        MarchLanes<T, kDvr>(f, c, s, more ? busy - std::min(batch, busy) : 0, stats);
-        for (size_t l = 0; l < N; ++l) {
-            if (s.pixel[l] < 0 || s.j[l] < s.n[l]) continue;
-            const int q = s.pixel[l];
-            WritePixel(out, tp.X(q), tp.Y(q), Finish<T, kDvr>(f, s, int(l)));
-            Refill(f, tp, &next, s, int(l), out);
-        }
+        for (int p = 0; p < 2; ++p) keep[p] = more ? busy[p] - std::min(batch, busy[p]) : 0;
+        if (busy[0] && busy[1])
+            MarchLanes<T, kDvr, 2>(f, c, s, keep, stats);
+        else if (busy[0])
+            MarchLanes<T, kDvr, 1>(f, c, &s[0], &keep[0], stats);
+        else
+            MarchLanes<T, kDvr, 1>(f, c, &s[1], &keep[1], stats);
+        for (LaneState &p : s)
+            for (size_t l = 0; l < N; ++l) {
+                if (p.pixel[l] < 0 || p.j[l] < p.n[l]) continue;
+                const int q = p.pixel[l];
+                WritePixel(out, tp.X(q), tp.Y(q), Finish<T, kDvr>(f, p, int(l)));
+                Refill(f, tp, &next, p, int(l), out);
+            }
     }
 }
 
