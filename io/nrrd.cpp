@@ -1,8 +1,5 @@
 #include "io/nrrd.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <bit>
 #include <cerrno>
 #include <cmath>
@@ -13,6 +10,7 @@
 #include <sstream>
 
 #include "io/raw.h"
+#include "io/span_reader.h"
 
 namespace fluoray {
 
@@ -311,49 +309,6 @@ void ParseAscii(const std::string &name, const ByteView &b, SampleType type, siz
     }
 }
 
-template <typename T>
-void ChunkRange(const T *p, size_t n, uint32_t *lo, uint32_t *hi) {
-    T a = std::numeric_limits<T>::max(), b = 0;
-    for (size_t i = 0; i < n; ++i) a = std::min(a, p[i]), b = std::max(b, p[i]);
-    if (n) *lo = std::min<uint32_t>(*lo, a), *hi = std::max<uint32_t>(*hi, b);
-}
-
-// Reads the volumes' bytes, back to back, from `offset` of the file, measuring the
-// u8/u16 data range on the way (dataMin/dataMax set here).
-void ReadInto(const std::string &name, uint64_t offset, Dataset *dataset) {
-    int fd = ::open(name.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) throw FileError(name, std::string("cannot open: ") + std::strerror(errno));
-    ::posix_fadvise(fd, 0, 0, POSIX_FADV_SEQUENTIAL);
-    uint32_t lo = ~0u, hi = 0;
-    for (Volume &v : dataset->volumes) {
-        uint8_t *dst = reinterpret_cast<uint8_t *>(v.bytes.data());
-        size_t left = v.bytes.size();
-        while (left > 0) {
-            ssize_t n = ::pread(fd, dst, std::min<size_t>(left, size_t(64) << 20), off_t(offset));
-            if (n <= 0) {
-                ::close(fd);
-                throw FileError(name, n == 0 ? "truncated while reading"
-                                             : std::string("read failed: ") + std::strerror(errno));
-            }
-            // The range while the bytes are still in cache (ComputeRange would read the
-            // whole volume again).
-            if (v.type == VoxelType::U8 || v.type == VoxelType::U16) {
-                size_t first = size_t(dst - reinterpret_cast<uint8_t *>(v.bytes.data()));
-                size_t a = (first + VoxelBytes(v.type) - 1) / VoxelBytes(v.type);
-                size_t b = (first + size_t(n)) / VoxelBytes(v.type);
-                if (v.type == VoxelType::U8)
-                    ChunkRange(v.Data<uint8_t>() + a, b - a, &lo, &hi);
-                else
-                    ChunkRange(v.Data<uint16_t>() + a, b - a, &lo, &hi);
-            }
-            dst += n, left -= size_t(n), offset += uint64_t(n);
-        }
-        if (v.type != VoxelType::F32) v.dataMin = float(lo), v.dataMax = float(hi);
-        lo = ~0u, hi = 0;
-    }
-    ::close(fd);
-}
-
 }  // namespace
 
 Dataset ReadNrrd(const std::string &path, const ReadOptions &options) {
@@ -609,8 +564,8 @@ Dataset ReadNrrd(const std::string &path, const ReadOptions &options) {
     info.bitsUsed = 0;
     // The fast path: one raw file whose bytes are the volumes' bytes back to back (x, y, z
     // in file order, one extra axis at most, native order, a stored type) is read with
-    // read() straight into the volumes: page-faulting through the mapping reaches a
-    // fraction of the disk's sequential speed on a cold cache.
+    // ReadSpans (io/span_reader.h): page-faulting through the mapping reaches a fraction
+    // of the disk's sequential speed on a cold cache.
     bool rangesKnown = false;
     const bool swap =
         SampleBytes(type) > 1 && bigEndian != (std::endian::native == std::endian::big);
@@ -621,7 +576,13 @@ Dataset ReadNrrd(const std::string &path, const ReadOptions &options) {
         (size.z == 1 || strides.z == plane) && (channels == 1 || frames == 1)) {
         const std::string &name = attached ? path : dataFiles[0];
         const uint8_t *base = attached ? file.Data() : maps[0]->Data();
-        ReadInto(name, uint64_t(payloads[0].Data() - base), &dataset);
+        const uint64_t start = uint64_t(payloads[0].Data() - base);
+        std::vector<FileSpan> spans;
+        for (size_t i = 0; i < dataset.volumes.size(); ++i) {
+            const uint64_t n = dataset.volumes[i].bytes.size();
+            spans.push_back({start + i * n, n, i, 0});
+        }
+        ReadSpans(name, spans, &dataset);
         rangesKnown = type != SampleType::F32;
     } else {
         ScatterSamples(src, size_t(total), type, bigEndian, strides, &dataset);

@@ -376,24 +376,24 @@ void AllocateDataset(const std::string &name, glm::ivec3 size, int channels, int
     info.type = StorageType(type);
     dataset->volumes.clear();
     dataset->volumes.reserve(size_t(channels) * size_t(frames));
-    const size_t volumeBytes = size_t(storeBytes / (uint64_t(channels) * uint64_t(frames)));
-    for (int i = 0; i < channels * frames; ++i) {
-        // The Volume constructor's zero fill, but with transparent huge pages asked for
-        // first: on a VM, 4 KiB page faults of a fresh 1 GiB buffer cost more than
-        // reading it from disk (bench/read_bench.cpp).
-        Volume v;
-        v.size = size;
-        v.type = info.type;
-        v.spacing = info.spacing;
-        v.unit = info.unit;
-        v.bytes.reserve(volumeBytes);
-        const uintptr_t page = 4096, p = reinterpret_cast<uintptr_t>(v.bytes.data());
-        const uintptr_t lo = (p + page - 1) & ~(page - 1), hi = (p + volumeBytes) & ~(page - 1);
-        if (volumeBytes >= (size_t(8) << 20) && hi > lo)
-            ::madvise(reinterpret_cast<void *>(lo), hi - lo, MADV_HUGEPAGE);
-        v.bytes.resize(volumeBytes);
-        dataset->volumes.push_back(std::move(v));
-    }
+    for (int i = 0; i < channels * frames; ++i)
+        dataset->volumes.push_back(UninitializedVolume(size, info.type, info.spacing, info.unit));
+}
+
+Volume UninitializedVolume(glm::ivec3 size, VoxelType type, glm::dvec3 spacing, std::string unit) {
+    Volume v;
+    v.size = size;
+    v.type = type;
+    v.spacing = spacing;
+    v.unit = std::move(unit);
+    const size_t bytes = v.VoxelCount() * VoxelBytes(type);
+    v.bytes.reserve(bytes);
+    const uintptr_t page = 4096, p = reinterpret_cast<uintptr_t>(v.bytes.data());
+    const uintptr_t lo = (p + page - 1) & ~(page - 1), hi = (p + bytes) & ~(page - 1);
+    if (bytes >= (size_t(8) << 20) && hi > lo)
+        ::madvise(reinterpret_cast<void *>(lo), hi - lo, MADV_HUGEPAGE);
+    v.bytes.resize(bytes);
+    return v;
 }
 
 void FinishDataset(Dataset *dataset, const ReadOptions &options, bool computeRanges) {

@@ -135,6 +135,11 @@ void ScatterSamples(const uint8_t *src, size_t srcBytes, SampleType type, bool b
 void AllocateDataset(const std::string &name, glm::ivec3 size, int channels, int frames,
                      SampleType type, uint64_t maxBytes, Dataset *dataset);
 
+// A volume whose storage is allocated but not initialised (a reader fills it), with
+// transparent huge pages asked for when it is large: on a VM, 4 KiB page faults of a
+// fresh 1 GiB buffer cost more than reading it from disk (bench/read_bench.cpp).
+Volume UninitializedVolume(glm::ivec3 size, VoxelType type, glm::dvec3 spacing, std::string unit);
+
 // Final pass every reader makes: ranges, headerMax from bitsUsed (u16 only), the f32
 // mapping range from options, info fields derived from the volumes, channel infos
 // sized to the channel count, spacing copied into each volume. computeRanges = false

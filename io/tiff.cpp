@@ -313,6 +313,7 @@ TiffPageInfo TiffFile::Impl::ReadInfo(int page) {
     if (TIFFGetField(tif, TIFFTAG_PHOTOMETRIC, &u16)) info.photometric = u16;
     if (TIFFGetFieldDefaulted(tif, TIFFTAG_PLANARCONFIG, &u16)) info.planarConfig = u16;
     if (TIFFGetFieldDefaulted(tif, TIFFTAG_COMPRESSION, &u16)) info.compression = u16;
+    if (TIFFGetFieldDefaulted(tif, TIFFTAG_FILLORDER, &u16)) info.fillOrder = u16;
     if (TIFFGetField(tif, TIFFTAG_SUBFILETYPE, &u32)) info.subfileType = int(u32);
     if (TIFFGetField(tif, TIFFTAG_XRESOLUTION, &f)) info.xResolution = f;
     if (TIFFGetField(tif, TIFFTAG_YRESOLUTION, &f)) info.yResolution = f;
@@ -477,6 +478,9 @@ const TiffPageInfo &TiffFile::Page(int page) const {
 
 bool TiffFile::BigEndian() const {
     return impl_->bigEndian;
+}
+bool TiffFile::InMemory() const {
+    return impl_->memory != nullptr;
 }
 bool TiffFile::BigTiff() const {
     return impl_->bigTiff;

@@ -22,6 +22,7 @@ struct TiffPageInfo {
     int photometric = 1;   // TIFF Photometric (3 = palette)
     int planarConfig = 1;  // 1 contiguous, 2 separate
     int compression = 1;
+    int fillOrder = 1;  // 2: bits stored least significant first (libtiff reverses them)
     bool tiled = false;
     int subfileType = 0;  // TIFFTAG_SUBFILETYPE (1 = reduced-resolution thumbnail)
     double xResolution = 0, yResolution = 0;
@@ -83,6 +84,7 @@ class TiffFile {
     // Reads n bytes at offset of the file or buffer; false when they lie outside it.
     bool ReadBytes(uint64_t offset, void *dst, size_t n) const;
     bool BigEndian() const;  // "MM" byte order
+    bool InMemory() const;   // opened from bytes, not from a file on disk
     bool BigTiff() const;
     // Size of the file or buffer in bytes (bounds every allocation a reader makes).
     uint64_t FileSize() const { return fileSize_; }

@@ -25,9 +25,11 @@
 #include <map>
 
 #include "core/error.h"
-#include "io/tiff_calibration.h"
 #include "core/math.h"
+#include "io/raw.h"
+#include "io/span_reader.h"
 #include "io/tiff.h"
+#include "io/tiff_calibration.h"
 
 namespace fluoray {
 
@@ -138,6 +140,44 @@ bool HostBigEndian() {
     uint8_t b;
     std::memcpy(&b, &one, 1);
     return b == 0;
+}
+
+// The fast route (io/span_reader.h): where each image's bytes lie in the file when they
+// are stored exactly as the volumes hold them (uncompressed strips, one sample per
+// pixel, unsigned integers or 32-bit floats, the host's byte and bit order); false
+// otherwise. Image k is plane z of volume (c, t) as in step 5.
+bool StackSpans(const TiffFile &file, const std::vector<int> &pages, uint64_t images, uint64_t nc,
+                uint64_t nz, int channels, bool contiguous, uint64_t contiguousStart,
+                uint64_t pageBytes, std::vector<FileSpan> *spans) {
+    const TiffPageInfo &first = file.Page(pages[0]);
+    const bool sampleOk = first.sampleFormat == 1
+                              ? first.bitsPerSample <= 16
+                              : first.sampleFormat == 3 && first.bitsPerSample == 32;
+    if (file.InMemory() || first.samplesPerPixel != 1 || !sampleOk ||
+        (first.bitsPerSample > 8 && file.BigEndian() != HostBigEndian()))
+        return false;
+    const uint64_t rowBytes = uint64_t(first.width) * uint64_t(first.bitsPerSample / 8);
+    for (uint64_t k = 0; k < images; ++k) {
+        const uint64_t ci = k % nc, z = (k / nc) % nz, t = k / (nc * nz);
+        const size_t volume = size_t(t) * size_t(channels) + size_t(ci);
+        if (contiguous) {
+            spans->push_back({contiguousStart + k * pageBytes, pageBytes, volume, z * pageBytes});
+            continue;
+        }
+        const TiffPageInfo &p = file.Page(pages[size_t(k)]);
+        if (p.compression != 1 || p.tiled || p.fillOrder != 1 || p.rowsPerStrip <= 0) return false;
+        const uint64_t rps = uint64_t(p.rowsPerStrip), h = uint64_t(p.height);
+        const uint64_t strips = (h + rps - 1) / rps;
+        if (p.chunkOffsets.size() < strips) return false;
+        for (uint64_t s = 0; s < strips; ++s) {
+            const uint64_t rows = std::min(rps, h - s * rps), bytes = rows * rowBytes;
+            // CheckPageData (step 3) made sure these bytes are in the file.
+            if (p.chunkByteCounts[size_t(s)] < bytes) return false;
+            spans->push_back(
+                {p.chunkOffsets[size_t(s)], bytes, volume, z * pageBytes + s * rps * rowBytes});
+        }
+    }
+    return true;
 }
 
 }  // namespace
@@ -276,35 +316,44 @@ Dataset ReadTiffStack(const TiffFile &file, const ReadOptions &options) {
             {"signed", "values offset by " + std::string(sampleBytes == 1 ? "128" : "32768")});
     if (contiguous) info.extra.push_back({"layout", "contiguous images after page 0"});
 
-    // 5. Allocate and read, image by image.
+    // 5. Allocate (every plane is written below, so without the zero fill) and read:
+    //    straight from the file when the bytes are stored as the volumes hold them, else
+    //    image by image through libtiff.
     Dataset data;
     data.info = info;
     data.volumes.reserve(size_t(channels * nt));
     for (uint64_t t = 0; t < nt; ++t)
         for (uint64_t c = 0; c < channels; ++c)
-            data.volumes.emplace_back(info.size, type, spacing, unit);
-    const size_t pixels = size_t(first.width) * size_t(first.height);
-    std::vector<uint8_t> buffer(static_cast<size_t>(pageBytes));
-    const bool swap = contiguous && file.BigEndian() != HostBigEndian();
-    for (uint64_t k = 0; k < images; ++k) {
-        if (contiguous) {
-            if (!file.ReadBytes(contiguousStart + k * pageBytes, buffer.data(), buffer.size()))
-                throw FileError(path, "truncated: image " + std::to_string(k) +
-                                          " ends past the end of the file");
-            if (swap) SwapSamples(buffer.data(), buffer.size(), sampleBytes);
-        } else {
-            file.ReadPage(pages[size_t(k)], buffer.data(), buffer.size());
+            data.volumes.push_back(UninitializedVolume(info.size, type, spacing, unit));
+    std::vector<FileSpan> spans;
+    const bool direct = StackSpans(file, pages, images, nc, nz, int(channels), contiguous,
+                                   contiguousStart, pageBytes, &spans);
+    if (direct) {
+        ReadSpans(path, spans, &data);
+    } else {
+        const size_t pixels = size_t(first.width) * size_t(first.height);
+        std::vector<uint8_t> buffer(static_cast<size_t>(pageBytes));
+        const bool swap = contiguous && file.BigEndian() != HostBigEndian();
+        for (uint64_t k = 0; k < images; ++k) {
+            if (contiguous) {
+                if (!file.ReadBytes(contiguousStart + k * pageBytes, buffer.data(), buffer.size()))
+                    throw FileError(path, "truncated: image " + std::to_string(k) +
+                                              " ends past the end of the file");
+                if (swap) SwapSamples(buffer.data(), buffer.size(), sampleBytes);
+            } else {
+                file.ReadPage(pages[size_t(k)], buffer.data(), buffer.size());
+            }
+            const uint64_t ci = k % nc, z = (k / nc) % nz, t = k / (nc * nz);
+            for (uint64_t s = 0; s < spp; ++s)
+                ConvertPlane(buffer.data(), first, size_t(s), pixels,
+                             &data.At(int(ci * spp + s), int(t)), size_t(z));
         }
-        const uint64_t ci = k % nc, z = (k / nc) % nz, t = k / (nc * nz);
-        for (uint64_t s = 0; s < spp; ++s)
-            ConvertPlane(buffer.data(), first, size_t(s), pixels,
-                         &data.At(int(ci * spp + s), int(t)), size_t(z));
     }
 
     // 6. Value ranges.
     const double headerMax = ij.Number("max", 0.0);
     for (Volume &v : data.volumes) {
-        v.ComputeRange();
+        if (!direct || type == VoxelType::F32) v.ComputeRange();  // ReadSpans measured u8/u16
         if (type == VoxelType::U16 && headerMax > 0.0 && headerMax <= 65535.0)
             v.headerMax = float(headerMax);
         if (type == VoxelType::F32) {
