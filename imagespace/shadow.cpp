@@ -80,8 +80,10 @@ void ComputeSources(const ChannelImage &src, const ShadowParams &params, std::ve
     const float depthFar =
         params.depthRange > 0.0f ? src.depthNear + params.depthRange : src.depthFar;
     d.resize(src.image.PixelCount());
-    for (size_t p = 0; p < d.size(); ++p)
-        d[p] = WindowDepth(z[p], src.depthNear, depthFar, src.orthographic);
+    imagespace::ParallelRows(ROI{0, w, 0, h}, [&](int y) {
+        for (size_t p = size_t(w) * y; p < size_t(w) * (y + 1); ++p)
+            d[p] = WindowDepth(z[p], src.depthNear, depthFar, src.orthographic);
+    });
     const float k = src.orthographic ? 1e6f : 2e10f;
     imagespace::ParallelRows(ROI{0, w, 0, h}, [&](int y) {
         const int ym = std::max(y - 1, 0), yp = std::min(y + 1, h - 1);
@@ -107,36 +109,112 @@ void ComputeSources(const ChannelImage &src, const ShadowParams &params, std::ve
 
 // The lanes of the dense walk: neighbouring pixels of a row walked together.
 constexpr int kLanes = 16;
+constexpr double kInfinityD = __builtin_huge_val();
 
-// chunk[l] = the sum, in float, of the terms of taps [k0, k1) of the nearest-first list
-// for the kLanes pixels whose source planes start at q, nx, ny. Term's float operations
-// lane by lane, in Term's order (the compiler turns the comparisons into maxps/minps,
-// which return the same float, zeros included). Cloned per vector width (one AVX-512
-// register holds the 16 lanes); every clone does the same IEEE float operations (no
-// contraction: -ffp-contract=off), so results do not depend on the machine.
+// The taps [k0, k1) of a list (nearest first, or the edge columns) for the kLanes pixels
+// whose source planes start at q, nx, ny, in chunks of kChunk taps: each chunk is summed
+// in float, lane by lane (Term's float operations in Term's order; the compiler turns the
+// comparisons into maxps/minps, which return the same float, zeros included), then added
+// to the lane's double total. With stopEarly the walk ends after the first chunk that
+// leaves every lane's total ≥ 1 (lanes that are not walked start at +∞). Returns whether
+// every lane is ≥ 1. Cloned per vector width (one AVX-512 register holds the 16 lanes);
+// every clone does the same IEEE operations (no contraction: -ffp-contract=off), so
+// results do not depend on the machine.
+constexpr size_t kChunk = 64;
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 __attribute__((target_clones("avx512f", "avx2", "default")))
 #endif
-void ChunkSum(float *chunk, const int64_t *offset, const float *dirX, const float *dirY,
+bool LaneWalk(double *total, const int64_t *offset, const float *dirX, const float *dirY,
               const float *dist, size_t k0, size_t k1, const float *q, const float *nx,
-              const float *ny, float density) {
+              const float *ny, float density, bool stopEarly) {
     // GCC vector extensions: 16 lanes, lowered to whatever registers the clone has.
     typedef float Lanes __attribute__((vector_size(kLanes * sizeof(float))));
+    typedef double Totals __attribute__((vector_size(kLanes * sizeof(double))));
     const Lanes zero = {}, one = zero + 1.0f, c07 = zero + 0.7f, dens = zero + density;
-    Lanes acc = {};
-    for (size_t k = k0; k < k1; ++k) {
-        const int64_t o = offset[k];
-        Lanes vq, vnx, vny;  // unaligned loads
-        std::memcpy(&vq, q + o, sizeof vq);
-        std::memcpy(&vnx, nx + o, sizeof vnx);
-        std::memcpy(&vny, ny + o, sizeof vny);
-        const Lanes a = dirX[k] * vnx + dirY[k] * vny;
-        Lanes wa = c07 - a;
-        wa = wa > zero ? wa : zero;
-        wa = wa < one ? wa : one;
-        acc += ((dens * wa) * vq) * dist[k];
+    Totals t;
+    std::memcpy(&t, total, sizeof t);
+    auto allDone = [&] {
+        bool done = true;
+        for (int l = 0; l < kLanes; ++l) done &= t[l] >= 1.0;
+        return done;
+    };
+    for (size_t c = k0; c < k1;) {
+        const size_t end = std::min(c + kChunk, k1);
+        Lanes acc = {};
+        for (size_t k = c; k < end; ++k) {
+            const int64_t o = offset[k];
+            Lanes vq, vnx, vny;  // unaligned loads
+            std::memcpy(&vq, q + o, sizeof vq);
+            std::memcpy(&vnx, nx + o, sizeof vnx);
+            std::memcpy(&vny, ny + o, sizeof vny);
+            const Lanes a = dirX[k] * vnx + dirY[k] * vny;
+            Lanes wa = c07 - a;
+            wa = wa > zero ? wa : zero;
+            wa = wa < one ? wa : one;
+            acc += ((dens * wa) * vq) * dist[k];
+        }
+        c = end;
+        t += __builtin_convertvector(acc, Totals);
+        if (stopEarly && allDone()) break;
     }
-    std::memcpy(chunk, &acc, sizeof acc);
+    std::memcpy(total, &t, sizeof t);
+    return allDone();
+}
+
+// The row walk of one pixel (the tail of the dense walk): window rows j in the order of
+// `rows`, each row the 48 taps i ∈ [−24, 24) as three 16-wide segments of consecutive
+// sources (q, nx, ny point at the pixel's own source). A row's taps that were already
+// summed elsewhere (the lane walk's nearest taps, the centre) have wDist = 0 and dir 0,
+// so their term is exactly 0. Rows go in groups of kRowGroup; a group's terms are summed
+// in float (each lane sequentially, at most 3·kRowGroup terms, then a 4-step tree over
+// the 16 lanes: at most 16 roundings, ≤ 16·2^−24 ≈ 9.5e-7 relative to the group's sum)
+// and added to the double total, which is returned as soon as it reaches 1 (terms are
+// ≥ 0). Term's float operations lane by lane, like ChunkSum; cloned like ChunkSum.
+constexpr int kRowTaps = 48, kRowGroup = 4;
+struct RowTaps {
+    int64_t offset = 0;  // (−24) + j·paddedWidth
+    alignas(64) float dirX[kRowTaps] = {}, dirY[kRowTaps] = {}, wDist[kRowTaps] = {};
+};
+
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+__attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
+double
+RowWalk(double total, const RowTaps *rows, int nRows, const float *q, const float *nx,
+        const float *ny, float density) {
+    typedef float Lanes __attribute__((vector_size(kLanes * sizeof(float))));
+    typedef int Index __attribute__((vector_size(kLanes * sizeof(int))));
+    const Lanes zero = {}, one = zero + 1.0f, c07 = zero + 0.7f, dens = zero + density;
+    for (int r0 = 0; r0 < nRows; r0 += kRowGroup) {
+        const int r1 = std::min(r0 + kRowGroup, nRows);
+        Lanes acc = {};
+        for (int r = r0; r < r1; ++r) {
+            const RowTaps &t = rows[r];
+            for (int seg = 0; seg < kRowTaps; seg += kLanes) {
+                const int64_t o = t.offset + seg;
+                Lanes vq, vnx, vny, dx, dy, wd;
+                std::memcpy(&vq, q + o, sizeof vq);
+                std::memcpy(&vnx, nx + o, sizeof vnx);
+                std::memcpy(&vny, ny + o, sizeof vny);
+                std::memcpy(&dx, t.dirX + seg, sizeof dx);
+                std::memcpy(&dy, t.dirY + seg, sizeof dy);
+                std::memcpy(&wd, t.wDist + seg, sizeof wd);
+                const Lanes a = dx * vnx + dy * vny;
+                Lanes wa = c07 - a;
+                wa = wa > zero ? wa : zero;
+                wa = wa < one ? wa : one;
+                acc += ((dens * wa) * vq) * wd;
+            }
+        }
+        // The tree: halves, quarters, eighths, pairs (same operations in every clone).
+        acc += __builtin_shuffle(acc, Index{8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7});
+        acc += __builtin_shuffle(acc, Index{4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11});
+        acc += __builtin_shuffle(acc, Index{2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13});
+        acc += __builtin_shuffle(acc, Index{1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14});
+        total += double(acc[0]);
+        if (total >= 1.0) break;
+    }
+    return total;
 }
 
 ShadowField MakeField(const ChannelImage &src, const ShadowParams &params) {
@@ -235,18 +313,31 @@ bool Shadow(std::vector<float> &shade, const ChannelImage &src, const ShadowPara
         const size_t o = inner + size_t(x) + size_t(pw) * size_t(y);
         return Source{ws.q[o], ws.nx[o], ws.ny[o]};
     };
-    ws.count.assign(size_t(h + 1) * w, 0);
+    // Columns are independent: both passes run over blocks of kColumnBlock columns in
+    // parallel (each block walks the rows top to bottom).
+    constexpr int kColumnBlock = 64;
+    const int64_t columnBlocks = (w + kColumnBlock - 1) / kColumnBlock;
+    ws.count.resize(size_t(h + 1) * w);
     std::vector<uint32_t> &count = ws.count;
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x)
-            count[size_t(y + 1) * w + x] = count[size_t(y) * w + x] + (at(x, y).q > 0.0f ? 1u : 0u);
-    std::vector<uint32_t> colStart(size_t(w) + 1, 0), fill(size_t(w), 0);
+    std::fill(count.begin(), count.begin() + w, 0u);
+    ParallelFor(columnBlocks, [&](int64_t b) {
+        const int xa = int(b) * kColumnBlock, xb = std::min(xa + kColumnBlock, w);
+        for (int y = 0; y < h; ++y)
+            for (int x = xa; x < xb; ++x)
+                count[size_t(y + 1) * w + x] =
+                    count[size_t(y) * w + x] + (at(x, y).q > 0.0f ? 1u : 0u);
+    });
+    std::vector<uint32_t> colStart(size_t(w) + 1, 0);
     for (int x = 0; x < w; ++x) colStart[x + 1] = colStart[x] + count[size_t(h) * w + x];
     ws.rows.resize(colStart[w]);
     std::vector<int> &rows = ws.rows;
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x)
-            if (at(x, y).q > 0.0f) rows[colStart[x] + fill[x]++] = y;
+    ParallelFor(columnBlocks, [&](int64_t b) {
+        const int xa = int(b) * kColumnBlock, xb = std::min(xa + kColumnBlock, w);
+        uint32_t fill[kColumnBlock] = {};
+        for (int y = 0; y < h; ++y)
+            for (int x = xa; x < xb; ++x)
+                if (at(x, y).q > 0.0f) rows[colStart[x] + fill[x - xa]++] = y;
+    });
 
     // The taps indexed by (i, j) for the sparse walk, and sorted nearest first (ties in
     // the literal order) for the dense walk.
@@ -259,14 +350,49 @@ bool Shadow(std::vector<float> &shade, const ChannelImage &src, const ShadowPara
     std::stable_sort(nearest.begin(), nearest.end(), [](const Tap &a, const Tap &b) {
         return a.i * a.i + a.j * a.j < b.i * b.i + b.j * b.j;
     });
-    // As separate arrays: the dense walk streams through them.
-    std::vector<int64_t> nearOffset;
-    std::vector<float> nearDirX, nearDirY, nearDist;
-    for (const Tap &t : nearest) {
+    // The dense walk's three tap sets, which together hold every tap once:
+    // (1) the kLaneTaps nearest, walked by 16 neighbouring pixels at once (ChunkSum);
+    // (2) the window's two edge columns i = −25 and i = 24 (not among the nearest), also
+    //     16 pixels at once; (3) the rest, rows i ∈ [−24, 24) per pixel (RowWalk), rows
+    //     nearest first (j = 0, −1, 1, −2, …), the taps of (1) and the centre zeroed.
+    constexpr size_t kLaneTaps = 128;
+    constexpr int kRowWalkLanes = 4;  // at most this many slow lanes take the row walk
+    std::vector<uint8_t> inLanes(size_t(kSide) * kSide, 0);
+    auto slot = [](int i, int j) { return size_t(i + kRadius) * kSide + size_t(j + kRadius); };
+    std::vector<int64_t> nearOffset, edgeOffset;
+    std::vector<float> nearDirX, nearDirY, nearDist, edgeDirX, edgeDirY, edgeDist;
+    for (size_t k = 0; k < nearest.size(); ++k) {
+        const Tap &t = nearest[k];
+        if (k < kLaneTaps) inLanes[slot(t.i, t.j)] = 1;
         nearOffset.push_back(t.offset);
         nearDirX.push_back(t.dirX);
         nearDirY.push_back(t.dirY);
         nearDist.push_back(t.wDist);
+    }
+    for (int i : {-kRadius, kRadius - 1})
+        for (int j = -kRadius; j < kRadius; ++j) {
+            const Tap &t = byIndex[slot(i, j)];
+            if (inLanes[slot(i, j)]) continue;
+            inLanes[slot(i, j)] = 1;
+            edgeOffset.push_back(t.offset);
+            edgeDirX.push_back(t.dirX);
+            edgeDirY.push_back(t.dirY);
+            edgeDist.push_back(t.wDist);
+        }
+    std::vector<RowTaps> rowTaps;
+    for (int step = 0; step < kSide; ++step) {
+        const int j = (step & 1) ? -(step + 1) / 2 : step / 2;  // 0, −1, 1, −2, 2, …, −25
+        RowTaps rt;
+        rt.offset = int64_t(-kRowTaps / 2) + int64_t(j) * pw;
+        for (int m = 0; m < kRowTaps; ++m) {
+            const int i = m - kRowTaps / 2;
+            if ((i == 0 && j == 0) || inLanes[slot(i, j)]) continue;  // term 0 here
+            const Tap &t = byIndex[slot(i, j)];
+            rt.dirX[m] = t.dirX;
+            rt.dirY[m] = t.dirY;
+            rt.wDist[m] = t.wDist;
+        }
+        rowTaps.push_back(rt);
     }
 
     // THE SCHEDULE: rows in parallel; along a row the window's source count N slides by
@@ -278,7 +404,6 @@ bool Shadow(std::vector<float> &shade, const ChannelImage &src, const ShadowPara
     // (no 14 MB array of structs per call) 46 ms, flat plates 308 → 158 ms. The sparse limit (48)
     // was picked from 48/150/400 on the dome and plate frames (differences of a few per cent).
     constexpr int kSparseLimit = 48;
-    constexpr size_t kChunk = 64;
     const float density = f.density, darkness = params.darkness;
     imagespace::ParallelRows(ROI{0, w, 0, h}, [&](int y) {
         const int y0 = std::max(y - kRadius, 0), y1 = std::min(y + kRadius, h);
@@ -314,13 +439,17 @@ bool Shadow(std::vector<float> &shade, const ChannelImage &src, const ShadowPara
             shade[p] = Shade(sum, darkness);
         }
 
-        // The dense walk, kLanes neighbouring pixels at once so every tap reads kLanes
-        // consecutive sources (ChunkSum's loop over lanes vectorises). Taps go nearest first in
-        // chunks of kChunk; each chunk is summed in float, then added to the lane's double
-        // total, and the walk stops once every dense lane has Σ ≥ 1 (terms are ≥ 0, so the
-        // clamped Σ is then exact). A float sum of 64 non-negative terms is within 63·2^−24
-        // ≈ 3.8e-6 of its exact value relative to the sum, so the shade stays within
-        // 3.8e-6·darkness (plus the double total's negligible rounding) of the literal's.
+        // The dense walk. First kLanes neighbouring pixels at once, so every tap reads
+        // kLanes consecutive sources (ChunkSum's loop over lanes vectorises): the nearest
+        // kLaneTaps taps in chunks of kChunk, each chunk summed in float, then added to
+        // the lane's double total. Most pixels of a dense region reach Σ ≥ 1 there (terms
+        // are ≥ 0, so the clamped Σ is then exact). Lanes still below 1 take the edge
+        // columns (16 at once) and then their own row walk, which stops as soon as that
+        // pixel's Σ reaches 1: one slow pixel no longer drags its 15 neighbours through all
+        // 2,499 taps. A float sum of ≤ 64 non-negative terms is within 63·2^−24 ≈ 3.8e-6
+        // of its exact value relative to the sum (RowWalk's groups: 16·2^−24), so the
+        // shade stays within 3.8e-6·darkness (plus the double total's negligible rounding)
+        // of the literal's.
         const float *qRow = ws.q.data() + size_t(kRadius) + size_t(pw) * size_t(y + kRadius);
         const float *nxRow = ws.nx.data() + (qRow - ws.q.data());
         const float *nyRow = ws.ny.data() + (qRow - ws.q.data());
@@ -328,20 +457,31 @@ bool Shadow(std::vector<float> &shade, const ChannelImage &src, const ShadowPara
             bool any = false;
             for (int l = 0; l < kLanes && x0 + l < w; ++l) any |= dense[size_t(x0 + l)] != 0;
             if (!any) continue;
-            double total[kLanes] = {};
-            size_t k = 0;
-            while (k < nearOffset.size()) {
-                float chunk[kLanes] = {};
-                const size_t end = std::min(k + kChunk, nearOffset.size());
-                ChunkSum(chunk, nearOffset.data(), nearDirX.data(), nearDirY.data(),
-                         nearDist.data(), k, end, qRow + x0, nxRow + x0, nyRow + x0, density);
-                k = end;
-                bool done = true;
-                for (int l = 0; l < kLanes; ++l) {
-                    total[l] += double(chunk[l]);
-                    done &= total[l] >= 1.0 || x0 + l >= w || !dense[size_t(x0 + l)];
+            // Lanes that are not walked (not dense, or past the row's end) start at +∞.
+            alignas(64) double total[kLanes];
+            for (int l = 0; l < kLanes; ++l)
+                total[l] = x0 + l < w && dense[size_t(x0 + l)] ? 0.0 : kInfinityD;
+            auto lanes = [&](const std::vector<int64_t> &off, const std::vector<float> &dx,
+                             const std::vector<float> &dy, const std::vector<float> &wd,
+                             size_t from, size_t to, bool stopEarly) {
+                return LaneWalk(total, off.data(), dx.data(), dy.data(), wd.data(), from, to,
+                                qRow + x0, nxRow + x0, nyRow + x0, density, stopEarly);
+            };
+            if (!lanes(nearOffset, nearDirX, nearDirY, nearDist, 0, kLaneTaps, true)) {
+                int slow = 0;
+                for (int l = 0; l < kLanes; ++l) slow += total[l] < 1.0;
+                if (slow > kRowWalkLanes) {
+                    // Many lanes below 1: the rest of the nearest-first list, 16 at once.
+                    lanes(nearOffset, nearDirX, nearDirY, nearDist, kLaneTaps, nearOffset.size(),
+                          true);
+                } else {
+                    lanes(edgeOffset, edgeDirX, edgeDirY, edgeDist, 0, edgeOffset.size(), false);
+                    for (int l = 0; l < kLanes; ++l)
+                        if (total[l] < 1.0)
+                            total[l] =
+                                RowWalk(total[l], rowTaps.data(), int(rowTaps.size()),
+                                        qRow + x0 + l, nxRow + x0 + l, nyRow + x0 + l, density);
                 }
-                if (done) break;
             }
             for (int l = 0; l < kLanes && x0 + l < w; ++l)
                 if (dense[size_t(x0 + l)])

@@ -165,6 +165,48 @@ TEST(Shadow, FastEqualsLiteral) {
     }
 }
 
+TEST(Shadow, FastEqualsLiteralOnNoisySurfaces) {
+    // What a real DVR render hands over: a rough surface (eye depth noise of a few world
+    // units, as the first sample over a threshold jumps between voxels) over part of the
+    // frame, background elsewhere. Over the clip range q saturates almost everywhere on
+    // the surface (Σ ≥ 1 within the nearest taps) but not at the rim; over a wide range
+    // q is small and nearly every covered pixel is a dense source with 0 < Σ < 1 (the
+    // full walk). Both must match the literal filter.
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<float> uni(0.0f, 1.0f);
+    const int w = 100, h = 70;
+    ChannelImage c(w, h, false);
+    c.depthNear = 0.0f;
+    c.depthFar = 100.0f;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const size_t p = size_t(x) + size_t(w) * y;
+            const bool inside = (x - 45) * (x - 45) + (y - 35) * (y - 35) < 30 * 30 || x > 85;
+            c.image.depth[p] = inside ? 40.0f + 0.1f * float(x) + 3.0f * uni(rng) : kInfinity;
+            c.image.rgba[p * 4 + 3] = inside || uni(rng) < 0.5f ? 0.8f : 0.0f;
+        }
+    for (float range : {0.0f, 3000.0f}) {
+        ShadowParams params;
+        params.depthRange = range;
+        params.darkness = 1.0f;
+        std::vector<float> literal, fast;
+        ASSERT_TRUE(ShadowLiteral(literal, c, params));
+        ASSERT_TRUE(Shadow(fast, c, params));
+        int partial = 0, full = 0;
+        for (size_t p = 0; p < fast.size(); ++p) {
+            ASSERT_NEAR(fast[p], literal[p], 1e-5f) << "pixel " << p << ", range " << range;
+            partial += literal[p] > 0.01f && literal[p] < 0.999f;
+            full += literal[p] == 0.01f;
+        }
+        // Many pixels with 0 < Σ < 1 (the rim; over the wide range nearly all covered
+        // ones), and over the clip range many with Σ ≥ 1.
+        EXPECT_GT(partial, range == 0.0f ? 300 : 3000) << range;
+        if (range == 0.0f) {
+            EXPECT_GT(full, 1000);
+        }
+    }
+}
+
 TEST(Shadow, DepthRangeRescalesWindowDepth) {
     // A ramp z = x/4 (eye depth, world units) at near 0: with the image's range [0, 100],
     // central differences give |∇d| = 0.5/100 = 0.005, q = 25e-6·1e6 = 25 → 1 (saturated);
