@@ -3,8 +3,9 @@
 // 20°) with and without a 1-million-triangle mesh (a UV sphere of 500 stacks × 1000
 // slices, scaled to an ellipsoid of 200×200×50 voxels about the volume centre), and its
 // parts: the BVH build and the Embree tracing of every pixel ray alone.
-// Frames with meshes run the reference integrator (raymarch/surface_render.h); the rows
-// give the reference and the fast marcher without meshes for comparison.
+// Rows: the fast marcher (packets) and the reference, each without and with the mesh
+// (raymarch/surface_render.h: hits composited into the integral; the BVH is built once,
+// outside the timed frames).
 //
 //   build-bench/mesh_bench --benchmark_min_time=1
 //   FLUORAY_BENCH_SIZE=256x256x64 FLUORAY_BENCH_IMAGE=512 build-bench/mesh_bench
@@ -63,16 +64,17 @@ const EmbreeScene &BenchScene() {
     return *gScene;
 }
 
-enum class Frame { Reference, Fast, ReferenceWithMesh };
+enum class Frame { Reference, Fast, ReferenceWithMesh, FastWithMesh };
 
 void BM_Frame(benchmark::State &state, Frame frame, int threads) {
     const Volume &vol = BenchVolume();
     SetThreadCount(threads);
     TransferFunction tf = BenchTransferFunction(RenderMode::Dvr);
     MarchSettings ms = BenchMarchSettings(RenderMode::Dvr);
-    ms.reference = frame != Frame::Fast;
+    ms.reference = frame == Frame::Reference || frame == Frame::ReferenceWithMesh;
     Camera cam = BenchCamera(vol, Projection::Orthographic, gImage, gImage);
-    const EmbreeScene *meshes = frame == Frame::ReferenceWithMesh ? &BenchScene() : nullptr;
+    const bool withMesh = frame == Frame::ReferenceWithMesh || frame == Frame::FastWithMesh;
+    const EmbreeScene *meshes = withMesh ? &BenchScene() : nullptr;
     double seconds = 0.0;
     for (auto _ : state) {
         auto start = std::chrono::steady_clock::now();
@@ -169,6 +171,7 @@ int main(int argc, char **argv) {
         ->UseRealTime();
     const std::pair<Frame, const char *> frames[] = {{Frame::Fast, "fast"},
                                                      {Frame::Reference, "reference"},
+                                                     {Frame::FastWithMesh, "fast+mesh"},
                                                      {Frame::ReferenceWithMesh, "reference+mesh"}};
     for (auto [frame, name] : frames)
         benchmark::RegisterBenchmark((std::string("Dvr/") + name + "/" + vol + t).c_str(), BM_Frame,

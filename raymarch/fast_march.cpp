@@ -10,6 +10,7 @@
 #include "raymarch/render.h"
 #include "raymarch/sampler.h"
 #include "raymarch/simd_sample.h"
+#include "raymarch/surface_render.h"
 
 namespace fluoray {
 
@@ -421,10 +422,12 @@ bool FastMarchSupports(const Volume &volume, const TransferFunction &tf,
 ChannelImage RenderChannelFast(const Volume &volume, const TransferFunction &tf,
                                const MarchSettings &settings, const Camera &camera,
                                const FastMarchOptions &options) {
+    const bool meshes = options.surfaces && options.surfaces->Active();
     if (!FastMarchSupports(volume, tf, settings)) {
         MarchSettings s = settings;
         s.reference = true;
-        return RenderChannel(volume, tf, s, camera);
+        return meshes ? RenderChannelWithSurfaces(volume, tf, s, camera, *options.surfaces)
+                      : RenderChannel(volume, tf, s, camera);
     }
     // 1. The reference's per-frame constants, the grid and its classification.
     FastContext fc;
@@ -464,7 +467,9 @@ ChannelImage RenderChannelFast(const Volume &volume, const TransferFunction &tf,
     // 3. Fixed tiles in parallel; each pixel on its own.
     if (options.stats) *options.stats = FastMarchStats{};
     std::mutex statsMutex;
-    if (fc.simd && options.packets && PacketMarchSupports(fc.march, fc.view)) {
+    const SurfaceLayer *surfaces =
+        options.surfaces && options.surfaces->Active() ? options.surfaces : nullptr;
+    if (fc.simd && options.packets && PacketMarchSupports(fc.march, fc.view, surfaces)) {
         PacketFrame frame;
         frame.march = &fc.march;
         frame.view = fc.view;
@@ -473,6 +478,7 @@ ChannelImage RenderChannelFast(const Volume &volume, const TransferFunction &tf,
         frame.emptyDistance = emptyDistance.data();
         frame.tBound = fc.tBound.data();
         frame.tBoundMax = fc.tBoundMax;
+        frame.surfaces = surfaces;
         ParallelForTiles(camera.width, camera.height, kTileSize, [&](ROI tile) {
             if (!options.stats) return RenderTilePacket(frame, tile, &out, nullptr);
             PacketStats st;
@@ -483,6 +489,11 @@ ChannelImage RenderChannelFast(const Volume &volume, const TransferFunction &tf,
             options.stats->runs += st.steps;
         });
         return out;
+    }
+    if (meshes) {  // surfaces the packets do not take: the reference composites them
+        MarchSettings s = settings;
+        s.reference = true;
+        return RenderChannelWithSurfaces(volume, tf, s, camera, *options.surfaces);
     }
     auto tiles = [&](auto tag) {
         using T = decltype(tag);

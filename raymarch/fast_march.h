@@ -21,6 +21,7 @@
 #include "core/image.h"
 #include "core/transfer_function.h"
 #include "core/volume.h"
+#include "raymarch/embree_scene.h"
 #include "raymarch/empty_space.h"
 #include "raymarch/integrator.h"
 
@@ -43,6 +44,9 @@ struct FastMarchOptions {
     bool packets = true;
     // If set, filled in (costs a little; null in normal use).
     FastMarchStats *stats = nullptr;
+    // Mesh surfaces composited into the integral (raymarch/surface_render.h), or null.
+    // Taken by the packet marcher (DVR); otherwise the frame goes to the reference.
+    const SurfaceLayer *surfaces = nullptr;
 };
 
 // False for what the fast marcher leaves to the reference: solid mode in DVR (every

@@ -8,7 +8,6 @@
 
 namespace fluoray {
 
-
 struct MarchSettings {
     RenderMode mode = RenderMode::Dvr;
     Interpolation interpolation = Interpolation::Linear;

@@ -21,6 +21,7 @@
 #include "raymarch/ray_setup.h"
 #include "raymarch/sampler.h"
 #include "raymarch/simd_pow-inl.h"
+#include "raymarch/surface_hits.h"
 #include "raymarch/voxel_fetch-inl.h"
 
 HWY_BEFORE_NAMESPACE();
@@ -56,6 +57,10 @@ struct LaneState {
     // MIP: v of the brightest sample, or below any v that could matter (see MarchLanes).
     HWY_ALIGN float vBest[kLanes];
     int pixel[kLanes];  // index in the tile's queue, −1 for an idle lane
+    // Mesh surfaces: the ray's hits, the first not yet composited and its t (∞: none).
+    const SurfaceHits *hits[kLanes];
+    size_t nextHit[kLanes];
+    HWY_ALIGN float tHit[kLanes];
 };
 
 // The frame's constants as vectors.
@@ -179,7 +184,7 @@ struct Packet {
     const Constants &c;
     const TransferFunctionConstants &tf;
     LaneState &s;
-    const bool counting, linear, wantSurface, monotone;
+    const bool counting, linear, wantSurface, monotone, withHits;
     const Fetch<T> fetch;
     const VF half, one, inf, margin;
     // The lanes' rays.
@@ -187,7 +192,7 @@ struct Packet {
     MI skippable, running;
     VF ox, oy, oz, dx, dy, dz, t0, dt, depth0, depthPerT;
     // What they have gathered (LaneState's fields of the same names).
-    VF c0, c1, c2, c3, depth, surface, best, bestV, bestT, bx, by, bz, vBest;
+    VF c0, c1, c2, c3, depth, surface, best, bestV, bestT, bx, by, bz, vBest, tHit;
     uint64_t steps = 0, laneSteps = 0, taken = 0;
 
     Packet(const PacketFrame &frame, const Constants &constants, LaneState &state, bool count)
@@ -206,6 +211,7 @@ struct Packet {
           half(hn::Set(DF(), 0.5f)),
           one(hn::Set(DF(), 1.0f)),
           inf(hn::Set(DF(), std::numeric_limits<float>::infinity())),
+          withHits(frame.surfaces != nullptr),
           margin(hn::Set(DF(), kPowMonotoneMargin)) {
         const DF df;
         const DI di;
@@ -222,6 +228,7 @@ struct Packet {
         best = hn::Load(df, s.best), bestV = hn::Load(df, s.bestV), bestT = hn::Load(df, s.bestT);
         bx = hn::Load(df, s.bx), by = hn::Load(df, s.by), bz = hn::Load(df, s.bz);
         vBest = hn::Load(df, s.vBest);
+        tHit = hn::Load(df, s.tHit);
     }
 
     size_t Running() const { return hn::CountTrue(DI(), running); }
@@ -241,6 +248,40 @@ struct Packet {
         hn::Store(vBest, df, s.vBest);
     }
 
+    // DVR with meshes: the lanes in `due` composite their hits before t (CompositeSurfaceHits,
+    // the reference's own step); a lane whose alpha reaches the early termination stops.
+    HWY_NOINLINE void CompositeHits(MF due, VF t) {
+        const DF df;
+        const DI di;
+        HWY_ALIGN float tl[kLanes];
+        HWY_ALIGN int32_t dueLane[kLanes], stop[kLanes];
+        hn::Store(t, df, tl);
+        hn::Store(hn::VecFromMask(di, hn::RebindMask(di, due)), di, dueLane);
+        Store(nullptr);
+        const float infinity = std::numeric_limits<float>::infinity();
+        for (size_t l = 0; l < hn::Lanes(df); ++l) {
+            stop[l] = 0;
+            if (!dueLane[l]) continue;
+            glm::vec4 acc(s.c0[l], s.c1[l], s.c2[l], s.c3[l]);
+            PixelResult px;
+            px.surfaceDepth = s.surface[l];
+            float d = s.depth[l];
+            bool depthSet = d != infinity;
+            if (CompositeSurfaceHits(s.hits[l], &s.nextHit[l], tl[l], *f.march, &acc, &px, &d,
+                                     &depthSet))
+                stop[l] = -1;
+            s.c0[l] = acc.r, s.c1[l] = acc.g, s.c2[l] = acc.b, s.c3[l] = acc.a;
+            s.depth[l] = d, s.surface[l] = px.surfaceDepth;
+            const std::vector<SurfaceHit> &h = s.hits[l]->hits;
+            s.tHit[l] = s.nextHit[l] < h.size() ? h[s.nextHit[l]].t : infinity;
+        }
+        c0 = hn::Load(df, s.c0), c1 = hn::Load(df, s.c1), c2 = hn::Load(df, s.c2);
+        c3 = hn::Load(df, s.c3);
+        depth = hn::Load(df, s.depth), surface = hn::Load(df, s.surface);
+        tHit = hn::Load(df, s.tHit);
+        running = hn::AndNot(hn::Ne(hn::Load(di, stop), hn::Zero(di)), running);
+    }
+
     // One sample (or jump) of every running lane.
     HWY_INLINE void Step() {
         const DF df;
@@ -249,6 +290,11 @@ struct Packet {
         if (counting) laneSteps += hn::CountTrue(di, running);
         // 1. The sample of each lane on the reference's grid, and its macrocell.
         const VF t = hn::Add(t0, hn::Mul(hn::Add(hn::ConvertTo(df, j), half), dt));
+        if (kDvr && withHits) {
+            // Surfaces before this sample first (IntegrateRay: hits with t_hit < t).
+            const MF due = hn::And(hn::RebindMask(df, running), hn::Lt(tHit, t));
+            if (!hn::AllFalse(df, due)) CompositeHits(due, t);
+        }
         const VF px = hn::Add(ox, hn::Mul(t, dx)), py = hn::Add(oy, hn::Mul(t, dy)),
                  pz = hn::Add(oz, hn::Mul(t, dz));
         VF qx, qy, qz;
@@ -418,6 +464,13 @@ PixelResult Finish(const PacketFrame &f, const LaneState &s, int l) {
     px.surfaceDepth = s.surface[l];
     if constexpr (kDvr) {
         px.depth = s.depth[l];
+        // Surfaces behind the last sample, unless the ray became opaque (IntegrateRay).
+        if (s.hits[l] && px.rgba.a < f.march->settings.earlyTermination) {
+            bool depthSet = px.depth != std::numeric_limits<float>::infinity();
+            size_t next = s.nextHit[l];
+            CompositeSurfaceHits(s.hits[l], &next, std::numeric_limits<float>::infinity(), *f.march,
+                                 &px.rgba, &px, &px.depth, &depthSet);
+        }
     } else if (s.best[l] > 0.0f) {
         px.maxValue = s.best[l];
         px.depth = s.depth0[l] + s.bestT[l] * s.depthPerT[l];
@@ -432,8 +485,8 @@ PixelResult Finish(const PacketFrame &f, const LaneState &s, int l) {
 
 // Puts the next ray of the queue that meets the volume into lane l (rays that miss are
 // written at once), or makes the lane idle.
-void Refill(const PacketFrame &f, const TilePixels &tp, int *next, LaneState &s, int l,
-            ChannelImage *out) {
+void Refill(const PacketFrame &f, const TilePixels &tp, const std::vector<SurfaceHits> *tileHits,
+            int *next, LaneState &s, int l, ChannelImage *out) {
     const MarchContext &ctx = *f.march;
     const float inf = std::numeric_limits<float>::infinity();
     while (*next < tp.Count()) {
@@ -441,11 +494,16 @@ void Refill(const PacketFrame &f, const TilePixels &tp, int *next, LaneState &s,
         const int x = tp.X(q), y = tp.Y(q);
         const Ray ray = ctx.camera.GenerateRay(x + 0.5, y + 0.5);
         const RaySetup r = SetupRay(ray, ctx);
+        const SurfaceHits *hits = tileHits ? &(*tileHits)[size_t(q)] : nullptr;
         if (!r.hit) {
-            WritePixel(out, x, y, PixelResult{});
+            // (Only the surfaces, if any: IntegrateRay does just that for a miss.)
+            WritePixel(out, x, y, hits ? IntegrateRay(ray, ctx, hits) : PixelResult{});
             continue;
         }
         s.pixel[l] = q;
+        s.hits[l] = hits;
+        s.nextHit[l] = 0;
+        s.tHit[l] = hits && !hits->Empty() ? hits->hits[0].t : inf;
         s.ox[l] = r.oIndex.x, s.oy[l] = r.oIndex.y, s.oz[l] = r.oIndex.z;
         s.dx[l] = r.dIndex.x, s.dy[l] = r.dIndex.y, s.dz[l] = r.dIndex.z;
         bool ok = true;  // as CellWalk: no skipping for a direction this close to a face plane
@@ -469,6 +527,9 @@ void Refill(const PacketFrame &f, const TilePixels &tp, int *next, LaneState &s,
     }
     // Idle: no samples, and a harmless ray (its positions clamp into the volume).
     s.pixel[l] = -1;
+    s.hits[l] = nullptr;
+    s.nextHit[l] = 0;
+    s.tHit[l] = inf;
     s.j[l] = s.n[l] = 0;
     s.ox[l] = s.oy[l] = s.oz[l] = s.dx[l] = s.dy[l] = s.dz[l] = 0.0f;
     s.ix[l] = s.iy[l] = s.iz[l] = 0.0f;
@@ -483,9 +544,17 @@ void MarchTileTyped(const PacketFrame &f, ROI tile, ChannelImage *out, PacketSta
     const TilePixels tp{tile, tile.x1 - tile.x0};
     // Two packets in flight, so that the gathers of one overlap the work of the other.
     LaneState s[2];
+    // Mesh surfaces: the tile's rays traced first, as Embree packets (one list per pixel,
+    // reused across the tiles a thread renders).
+    thread_local std::vector<SurfaceHits> tileHitsScratch;
+    const std::vector<SurfaceHits> *tileHits = nullptr;
+    if (f.surfaces) {
+        TraceTile(*f.surfaces, f.march->camera, tile, &tileHitsScratch);
+        tileHits = &tileHitsScratch;
+    }
     int next = 0;
     for (LaneState &p : s)
-        for (size_t l = 0; l < N; ++l) Refill(f, tp, &next, p, int(l), out);
+        for (size_t l = 0; l < N; ++l) Refill(f, tp, tileHits, &next, p, int(l), out);
     // Refill once a quarter of a packet's lanes are free (fewer stops, a fuller vector).
     const size_t batch = std::max<size_t>(1, N / 4);
     for (;;) {
@@ -506,7 +575,7 @@ void MarchTileTyped(const PacketFrame &f, ROI tile, ChannelImage *out, PacketSta
                 if (p.pixel[l] < 0 || p.j[l] < p.n[l]) continue;
                 const int q = p.pixel[l];
                 WritePixel(out, tp.X(q), tp.Y(q), Finish<T, kDvr>(f, p, int(l)));
-                Refill(f, tp, &next, p, int(l), out);
+                Refill(f, tp, tileHits, &next, p, int(l), out);
             }
     }
 }
@@ -549,8 +618,9 @@ namespace fluoray {
 HWY_EXPORT(MarchTile);
 HWY_EXPORT(PowRow);
 
-bool PacketMarchSupports(const MarchContext &ctx, const VoxelView &view) {
+bool PacketMarchSupports(const MarchContext &ctx, const VoxelView &view, bool surfaces) {
     if (!SimdSampleSupports(view)) return false;
+    if (surfaces && ctx.settings.mode != RenderMode::Dvr) return false;
     if (ctx.settings.mode == RenderMode::Dvr)
         return !ctx.tf.solid && !ctx.shading && ctx.tf.boundary == 0.0f && ctx.settings.fog == 0.0f;
     return true;

@@ -12,6 +12,9 @@
 // (raymarch/empty_space.h): a lane whose sample lies in a cell that cannot contribute
 // jumps to the last sample certainly inside the empty cube around it (DVR: the Chebyshev
 // empty distance; MIP: the cell, when its bound is at most the lane's maximum).
+// Mesh surfaces (DVR): each tile's rays are traced first (embree_scene.h, TraceTile), and
+// a lane composites its hits with the reference's CompositeSurfaceHits just before the
+// first sample past them, as IntegrateRay does.
 //
 // RenderChannelFast (raymarch/fast_march.h) calls this when PacketMarchSupports says yes.
 #pragma once
@@ -21,6 +24,7 @@
 
 #include "core/image.h"
 #include "core/parallel.h"
+#include "raymarch/embree_scene.h"
 #include "raymarch/integrator.h"
 #include "raymarch/simd_sample.h"
 
@@ -36,6 +40,8 @@ struct PacketFrame {
     // MIP modes: MipCellBound per cell and its maximum over the grid.
     const float *tBound = nullptr;
     float tBoundMax = kInfinity;
+    // Mesh surfaces composited into the integral (DVR only), or null.
+    const SurfaceLayer *surfaces = nullptr;
 };
 
 // What the packet marcher did (summed over a tile), for benchmarks.
@@ -45,9 +51,10 @@ struct PacketStats {
     uint64_t samplesTaken = 0;  // samples computed (lanes that sampled)
 };
 
-// True for DVR without shading, fog, boundary extraction or solid mode, and for MIP and
-// colour-mapped MIP (any attribute), on volumes the SIMD kernel reads (simd_sample.h).
-bool PacketMarchSupports(const MarchContext &ctx, const VoxelView &view);
+// True for DVR without shading, fog, boundary extraction or solid mode, with or without
+// mesh surfaces, and for MIP and colour-mapped MIP (any attribute) without surfaces, on
+// volumes the SIMD kernel reads (simd_sample.h).
+bool PacketMarchSupports(const MarchContext &ctx, const VoxelView &view, bool surfaces);
 
 // Renders the tile's pixels of *out (layout as RenderChannel's). stats may be null.
 void RenderTilePacket(const PacketFrame &frame, ROI tile, ChannelImage *out, PacketStats *stats);

@@ -15,7 +15,6 @@
 
 namespace fluoray {
 
-
 // A typed, read-only view of a volume's voxels for the hot loop.
 template <typename T>
 struct VoxelGrid {

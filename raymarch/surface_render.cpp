@@ -1,6 +1,7 @@
 #include "raymarch/surface_render.h"
 
 #include "core/parallel.h"
+#include "raymarch/fast_march.h"
 #include "raymarch/render.h"
 
 namespace fluoray {
@@ -33,6 +34,13 @@ void RenderTileWithSurfaces(const MarchContext &ctx, const SurfaceLayer &surface
 ChannelImage RenderChannelWithSurfaces(const Volume &volume, const TransferFunction &tf,
                                        const MarchSettings &settings, const Camera &camera,
                                        const SurfaceLayer &surfaces) {
+    // The fast marcher takes what it can (DVR through packets) and hands the rest back
+    // with settings.reference set.
+    if (!settings.reference) {
+        FastMarchOptions options;
+        options.surfaces = &surfaces;
+        return RenderChannelFast(volume, tf, settings, camera, options);
+    }
     MarchContext ctx = CommitMarch(volume, tf, settings, camera);
     ChannelImage out(camera.width, camera.height, settings.mode != RenderMode::Dvr);
     if (settings.surfaceDepth || settings.mode != RenderMode::Dvr)

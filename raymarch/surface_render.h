@@ -2,8 +2,10 @@
 // (integrator.h, IntegrateRay with hits). It is RenderChannel (render.h) with one step
 // added per tile: the tile's rays are first traced through the meshes as Embree packets
 // (embree_scene.h, TraceTile), then each pixel is integrated with its own hit list.
-// It always uses the reference integrator; the fast marcher (fast_march.h) does not
-// composite surfaces, so the scene renderer calls this whenever meshes are shown.
+// Unless settings.reference is set, the fast marcher takes the frame where it composites
+// surfaces itself (DVR through the packet marcher, packet_march.h, with the same
+// CompositeSurfaceHits: the same image); the rest goes to the reference integrator. The
+// scene renderer calls this whenever meshes are shown.
 // Tiles and pixels are independent as in render.h: the image is the same for any
 // thread count.
 #pragma once

@@ -2,11 +2,13 @@
 // grid, depth order from both sides, MIP occlusion, analytic depths, depth groups and
 // scene files with meshes. Meshes are generated here, written as OBJ and read back.
 #include <cmath>
+#include <cstring>
 #include <map>
 
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "core/phantom.h"
 #include "io/obj.h"
 #include "io/scene_file.h"
 #include "io/test_util.h"
@@ -274,7 +276,8 @@ TEST(MeshRender, DepthGroupCompositesSurfacesAtTheirDepth) {
         RenderDepthGroup(group, AxisCamera(8.0f, 8.0f, -10.0f, false, 9, 8.0), {&meshes, false});
     const dvec4 s = LinearSample(128.0 / 255.0);
     const dvec4 h = HeadOn({0.2, 0.4, 0.6}, 0.5);
-    ExpectNear(CentrePixel(img), Over(Samples(s, 8), Over(h, Over(Samples(s, 16), Over(h, Samples(s, 8))))));
+    ExpectNear(CentrePixel(img),
+               Over(Samples(s, 8), Over(h, Over(Samples(s, 16), Over(h, Samples(s, 8))))));
 }
 
 TEST(MeshRender, OccludeOnlyKeepsAlphaAndDropsColour) {
@@ -351,4 +354,49 @@ TEST(MeshRender, SceneFileMeshesRenderRoundTripAndReportErrors) {
     EXPECT_NE(error(R"([{"file": "a.obj", "colour": [1, 0, 0]}])").find("unknown key"),
               std::string::npos);
     EXPECT_NE(error(R"({"file": "a.obj"})").find("expected an array"), std::string::npos);
+}
+
+TEST(MeshRender, FastMarcherCompositesSurfacesExactlyAsTheReference) {
+    // The packet marcher (raymarch/packet_march.h) takes DVR frames with meshes: hits are
+    // composited with the reference's own step, so the image is the reference's bit for
+    // bit — with transparent nested spheres, an opaque box that stops rays, hits in
+    // empty space the marcher jumps over, rays that miss the volume, both projections.
+    test::TempDir dir;
+    PhantomSettings ps;
+    ps.size = {40, 36, 28};
+    ps.channels = 1;
+    ps.spacing = {1.0, 1.0, 1.0};  // world = voxel units, as the meshes below
+    const Volume vol = MakePhantom(ps).At(0, 0);
+    Mesh outer = test::MakeSphere({20, 18, 14}, 12.0f),
+         inner = test::MakeSphere({20, 18, 14}, 6.0f);
+    outer.look.alpha = 0.4f, inner.look.alpha = 0.6f;
+    Mesh box = test::MakeBox({2, 2, 20}, {12, 12, 26});
+    box.look.alpha = 1.0f;
+    EmbreeScene meshes({outer, inner, box});
+    TransferFunction tf;
+    tf.low = 0.1f;
+    for (Projection proj : {Projection::Orthographic, Projection::Perspective})
+        for (double az : {0.0, 35.0, 190.0}) {
+            CameraSettings cs;
+            cs.projection = proj;
+            cs.angles = {az, 20.0, 0.0};
+            cs.zoom = 0.8;
+            Camera cam = OrbitCamera(vol.WorldBounds(), cs, 48, 40);
+            MarchSettings ms;
+            ms.surfaceDepth = true;
+            ChannelImage fast = RenderChannelWithSurfaces(vol, tf, ms, cam, {&meshes, false});
+            ms.reference = true;
+            ChannelImage ref = RenderChannelWithSurfaces(vol, tf, ms, cam, {&meshes, false});
+            ASSERT_EQ(fast.image.rgba.size(), ref.image.rgba.size());
+            EXPECT_EQ(0, std::memcmp(fast.image.rgba.data(), ref.image.rgba.data(),
+                                     ref.image.rgba.size() * 4))
+                << int(proj) << " az " << az;
+            EXPECT_EQ(0, std::memcmp(fast.image.depth.data(), ref.image.depth.data(),
+                                     ref.image.depth.size() * 4));
+            EXPECT_EQ(0, std::memcmp(fast.surfaceDepth.data(), ref.surfaceDepth.data(),
+                                     ref.surfaceDepth.size() * 4));
+            // The meshes are in the picture: the centre pixel is not the plain march.
+            ChannelImage plain = RenderChannel(vol, tf, ms, cam);
+            EXPECT_NE(fast.image.Pixel(24, 20), plain.image.Pixel(24, 20));
+        }
 }
