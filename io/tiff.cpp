@@ -264,6 +264,7 @@ void TiffFile::Impl::WalkIfds() {
     const uint64_t entryBudget = size / entryBytes + 4096;
     uint64_t entries = 0;
     std::unordered_set<uint64_t> seen;
+    uint64_t hinted = 0;  // the furthest IFD offset asked for ahead of time
     while (offset != 0) {
         int page = int(ifdOffsets.size());
         if (!seen.insert(offset).second) break;  // IFD loop: the pages before it stand
@@ -285,6 +286,20 @@ void TiffFile::Impl::WalkIfds() {
                             "the IFD chain holds more entries than the file has room for;"
                             " it is corrupt");
         ifdOffsets.push_back(offset);
+        // On a cold file every IFD costs a device round trip (ImageJ-like writers put
+        // each page's IFD next to its pixels, 0.5 MiB apart in a 512² u16 stack: a
+        // 2048-page walk took as long as reading the whole gigabyte). When the IFDs so
+        // far are evenly spaced, ask the kernel for the next 64 before they are needed.
+        const size_t n = ifdOffsets.size();
+        if (fd >= 0 && n >= 3 && ifdOffsets[n - 1] > ifdOffsets[n - 2] &&
+            ifdOffsets[n - 1] - ifdOffsets[n - 2] == ifdOffsets[n - 2] - ifdOffsets[n - 3]) {
+            const uint64_t stride = ifdOffsets[n - 1] - ifdOffsets[n - 2];
+            for (uint64_t j = 1, o = offset + stride; j <= 64 && o < size; ++j, o += stride) {
+                if (o <= hinted) continue;
+                ::posix_fadvise(fd, off_t(o), 8192, POSIX_FADV_WILLNEED);
+                hinted = o;
+            }
+        }
         Read(offset + countBytes + count * entryBytes, buf, offsetBytes);
         offset = bigTiff ? Load64(buf, bigEndian) : Load32(buf, bigEndian);
     }
