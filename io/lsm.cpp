@@ -66,8 +66,22 @@ Dataset ReadLsm(const std::string &path, const ReadOptions &options) {
         }
     AllocateDataset(path, glm::ivec3(nx, ny, nz), nc, nt, type, MaxInflatedBytes(file.FileSize()),
                     &dataset);
+    // The planes: straight from the file when stored as the volumes hold them (channels as
+    // separate sample planes, uncompressed; io/span_reader.h), else decoded page by page.
+    std::vector<FileSpan> spans;
+    bool direct = true;
+    const uint64_t planeBytes = uint64_t(nx) * uint64_t(ny) * VoxelBytes(StorageType(type));
+    for (int t = 0; direct && t < nt; ++t)
+        for (int z = 0; direct && z < nz; ++z) {
+            int page = pages[size_t(t) * size_t(nz) + size_t(z)];
+            direct = file.Page(page).samplesPerPixel == nc && TiffSampleType(file, page) == type;
+            for (int c = 0; direct && c < nc; ++c)
+                direct = AppendPageSpans(file, page, c, size_t(t) * size_t(nc) + size_t(c),
+                                         uint64_t(z) * planeBytes, &spans);
+        }
+    if (direct) ReadSpans(path, spans, &dataset);
     std::vector<uint8_t> scratch;
-    for (int t = 0; t < nt; ++t)
+    for (int t = 0; !direct && t < nt; ++t)
         for (int z = 0; z < nz; ++z) {
             int page = pages[size_t(t) * size_t(nz) + size_t(z)];
             const TiffPageInfo &pi = file.Page(page);
@@ -110,7 +124,7 @@ Dataset ReadLsm(const std::string &path, const ReadOptions &options) {
     }
     di.extra.emplace_back("lsm pages", std::to_string(file.PageCount()));
     di.extra.emplace_back("lsm thumbnails", std::to_string(file.PageCount() - int(pages.size())));
-    FinishDataset(&dataset, options);
+    FinishDataset(&dataset, options, !direct);
     return dataset;
 }
 

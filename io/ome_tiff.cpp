@@ -231,9 +231,25 @@ Dataset ReadOmeTiff(const std::string &path, const ReadOptions &options) {
         }
     }
 
-    // Step 4: the planes.
+    // Step 4: the planes, straight from a single file when every plane is stored as the
+    // volumes hold it (io/span_reader.h), else decoded page by page.
+    std::vector<FileSpan> spans;
+    bool direct = files.size() == 1;
+    const uint64_t planeBytes = uint64_t(sx) * uint64_t(sy) * VoxelBytes(StorageType(type));
+    for (int64_t i = 0; direct && i < planes; ++i) {
+        int64_t z = 0, c = 0, t = 0;
+        planeCoords(i, &z, &c, &t);
+        const Where &w = where[size_t(i)];
+        const TiffFile &f = *files[size_t(w.file)];
+        for (int s = 0; direct && s < spp; ++s)
+            direct = TiffSampleType(f, w.page) == type &&
+                     AppendPageSpans(f, w.page, s,
+                                     size_t(t) * size_t(sc) + size_t(c) * size_t(spp) + size_t(s),
+                                     uint64_t(z) * planeBytes, &spans);
+    }
+    if (direct) ReadSpans(files[0]->Name(), spans, &dataset);
     std::vector<uint8_t> scratch;
-    for (int64_t i = 0; i < planes; ++i) {
+    for (int64_t i = 0; !direct && i < planes; ++i) {
         int64_t z = 0, c = 0, t = 0;
         planeCoords(i, &z, &c, &t);
         const Where &w = where[size_t(i)];
@@ -248,7 +264,7 @@ Dataset ReadOmeTiff(const std::string &path, const ReadOptions &options) {
     info.extra.emplace_back("dimension order", order);
     info.extra.emplace_back("ome type", typeName);
     if (files.size() > 1) info.extra.emplace_back("ome files", std::to_string(files.size()));
-    FinishDataset(&dataset, options);
+    FinishDataset(&dataset, options, !direct);
     return dataset;
 }
 

@@ -1,5 +1,6 @@
 #include "io/plane_copy.h"
 
+#include <algorithm>
 #include <bit>
 
 namespace fluoray {
@@ -58,6 +59,33 @@ void CopyPageSample(const TiffFile &file, int page, const std::vector<uint8_t> &
     const bool native = std::endian::native == std::endian::big;
     ConvertSamples(pixels.data() + size_t(sample) * sb, type, native,
                    size_t(p.width) * size_t(p.height), pixelBytes, dst, dst->Index(0, 0, z));
+}
+
+bool AppendPageSpans(const TiffFile &file, int page, int sample, size_t volume, uint64_t at,
+                     std::vector<FileSpan> *spans) {
+    const TiffPageInfo &p = file.Page(page);
+    const bool stored = p.sampleFormat == 1 ? (p.bitsPerSample == 8 || p.bitsPerSample == 16)
+                                            : p.sampleFormat == 3 && p.bitsPerSample == 32;
+    const bool separate = p.samplesPerPixel == 1 || p.planarConfig == 2;
+    if (file.InMemory() || !stored || !separate || p.compression != 1 || p.tiled ||
+        p.fillOrder != 1 || p.rowsPerStrip <= 0 || sample < 0 || sample >= p.samplesPerPixel ||
+        (p.bitsPerSample > 8 && file.BigEndian() != (std::endian::native == std::endian::big)))
+        return false;
+    const uint64_t rps = uint64_t(p.rowsPerStrip), h = uint64_t(p.height);
+    const uint64_t rowBytes = uint64_t(p.width) * uint64_t(p.bitsPerSample / 8);
+    const uint64_t strips = (h + rps - 1) / rps, first = uint64_t(sample) * strips;
+    if (p.chunkOffsets.size() < first + strips) return false;
+    const size_t mark = spans->size();
+    for (uint64_t s = 0; s < strips; ++s) {
+        const uint64_t rows = std::min(rps, h - s * rps), bytes = rows * rowBytes;
+        if (p.chunkByteCounts[size_t(first + s)] < bytes) {
+            spans->resize(mark);
+            return false;
+        }
+        spans->push_back(
+            {p.chunkOffsets[size_t(first + s)], bytes, volume, at + s * rps * rowBytes});
+    }
+    return true;
 }
 
 }  // namespace fluoray

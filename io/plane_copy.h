@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "io/raw.h"
+#include "io/span_reader.h"
 #include "io/tiff.h"
 
 namespace fluoray {
@@ -20,5 +21,13 @@ void DecodeTiffPage(const TiffFile &file, int page, std::vector<uint8_t> *scratc
 // page must match the volume's x/y size.
 void CopyPageSample(const TiffFile &file, int page, const std::vector<uint8_t> &pixels, int sample,
                     Volume *dst, int z);
+
+// The fast route (io/span_reader.h): appends the file spans of sample `sample` of `page`,
+// whose pixels go to bytes `at`… of volume `volume`, when they are stored exactly as the
+// volume holds them: a file on disk, uncompressed strips, one sample per pixel or planes
+// stored separately, unsigned 8/16-bit or 32-bit float samples, the host's byte and bit
+// order. False (nothing appended) otherwise. The page must have passed CheckPageData.
+bool AppendPageSpans(const TiffFile &file, int page, int sample, size_t volume, uint64_t at,
+                     std::vector<FileSpan> *spans);
 
 }  // namespace fluoray

@@ -26,8 +26,7 @@
 
 #include "core/error.h"
 #include "core/math.h"
-#include "io/raw.h"
-#include "io/span_reader.h"
+#include "io/plane_copy.h"
 #include "io/tiff.h"
 #include "io/tiff_calibration.h"
 
@@ -143,39 +142,25 @@ bool HostBigEndian() {
 }
 
 // The fast route (io/span_reader.h): where each image's bytes lie in the file when they
-// are stored exactly as the volumes hold them (uncompressed strips, one sample per
-// pixel, unsigned integers or 32-bit floats, the host's byte and bit order); false
-// otherwise. Image k is plane z of volume (c, t) as in step 5.
+// are stored exactly as the volumes hold them (see AppendPageSpans; ImageJ's contiguous
+// images likewise); false otherwise. Image k is plane z of volume (c, t) as in step 5.
 bool StackSpans(const TiffFile &file, const std::vector<int> &pages, uint64_t images, uint64_t nc,
                 uint64_t nz, int channels, bool contiguous, uint64_t contiguousStart,
                 uint64_t pageBytes, std::vector<FileSpan> *spans) {
     const TiffPageInfo &first = file.Page(pages[0]);
-    const bool sampleOk = first.sampleFormat == 1
-                              ? first.bitsPerSample <= 16
-                              : first.sampleFormat == 3 && first.bitsPerSample == 32;
-    if (file.InMemory() || first.samplesPerPixel != 1 || !sampleOk ||
+    const bool stored = first.sampleFormat == 1
+                            ? first.bitsPerSample <= 16
+                            : first.sampleFormat == 3 && first.bitsPerSample == 32;
+    if (file.InMemory() || first.samplesPerPixel != 1 || !stored ||
         (first.bitsPerSample > 8 && file.BigEndian() != HostBigEndian()))
         return false;
-    const uint64_t rowBytes = uint64_t(first.width) * uint64_t(first.bitsPerSample / 8);
     for (uint64_t k = 0; k < images; ++k) {
         const uint64_t ci = k % nc, z = (k / nc) % nz, t = k / (nc * nz);
         const size_t volume = size_t(t) * size_t(channels) + size_t(ci);
-        if (contiguous) {
+        if (contiguous)
             spans->push_back({contiguousStart + k * pageBytes, pageBytes, volume, z * pageBytes});
-            continue;
-        }
-        const TiffPageInfo &p = file.Page(pages[size_t(k)]);
-        if (p.compression != 1 || p.tiled || p.fillOrder != 1 || p.rowsPerStrip <= 0) return false;
-        const uint64_t rps = uint64_t(p.rowsPerStrip), h = uint64_t(p.height);
-        const uint64_t strips = (h + rps - 1) / rps;
-        if (p.chunkOffsets.size() < strips) return false;
-        for (uint64_t s = 0; s < strips; ++s) {
-            const uint64_t rows = std::min(rps, h - s * rps), bytes = rows * rowBytes;
-            // CheckPageData (step 3) made sure these bytes are in the file.
-            if (p.chunkByteCounts[size_t(s)] < bytes) return false;
-            spans->push_back(
-                {p.chunkOffsets[size_t(s)], bytes, volume, z * pageBytes + s * rps * rowBytes});
-        }
+        else if (!AppendPageSpans(file, pages[size_t(k)], 0, volume, z * pageBytes, spans))
+            return false;
     }
     return true;
 }

@@ -12,6 +12,7 @@
 
 #include "core/error.h"
 #include "io/io_test_util.h"
+#include "io/plane_copy.h"
 #include "io/raw.h"
 #include "io/test_util.h"  // WriteTiff
 #include "io/tiff.h"
@@ -174,6 +175,50 @@ TEST(SpanReader, UncompressedTiffStripsMatchTheDecodedStack) {
     EXPECT_EQ(plain.volumes[0].dataMax, packed.volumes[0].dataMax);
     EXPECT_GE(plain.volumes[0].dataMin, 100.0f);
     EXPECT_LE(plain.volumes[0].dataMax, 4099.0f);
+}
+
+// Planes stored separately (LSM's channels): each sample's strips are spans of its own
+// volume, equal to libtiff's decoding of the page; interleaved samples, compressed or
+// in-memory pages are no spans.
+TEST(SpanReader, SeparateSamplePlanesAreSpansOfTheirOwnVolume) {
+    testing::TempDir dir;
+    test::PageSpec p;
+    p.width = 21, p.height = 10, p.bits = 16, p.spp = 2, p.rowsPerStrip = 3;
+    p.planar = PLANARCONFIG_SEPARATE;
+    const size_t pixels = size_t(p.width) * p.height;
+    std::vector<uint16_t> samples(2 * pixels);  // interleaved, as PageSpec wants
+    for (size_t i = 0; i < samples.size(); ++i) samples[i] = uint16_t(1000 + 3 * i);
+    p.data.resize(samples.size() * 2);
+    std::memcpy(p.data.data(), samples.data(), p.data.size());
+    test::WriteTiff(dir / "separate.tif", {p});
+    TiffFile file(dir / "separate.tif");
+    file.CheckPageData(0);
+    std::vector<FileSpan> spans;
+    ASSERT_TRUE(AppendPageSpans(file, 0, 0, 0, 0, &spans));
+    ASSERT_TRUE(AppendPageSpans(file, 0, 1, 1, 0, &spans));
+    EXPECT_EQ(spans.size(), 8u);  // 4 strips (3 + 3 + 3 + 1 rows) per sample
+    Dataset d = U16Volumes(2, glm::ivec3(p.width, p.height, 1));
+    ReadSpans(file.Name(), spans, &d);
+    for (size_t i = 0; i < pixels; ++i) {
+        ASSERT_EQ(d.volumes[0].Data<uint16_t>()[i], samples[2 * i]) << i;
+        ASSERT_EQ(d.volumes[1].Data<uint16_t>()[i], samples[2 * i + 1]) << i;
+    }
+    EXPECT_EQ(d.volumes[0].dataMin, 1000.0f);
+    EXPECT_EQ(d.volumes[1].dataMax, float(1000 + 3 * (2 * pixels - 1)));
+
+    p.planar = PLANARCONFIG_CONTIG;
+    test::WriteTiff(dir / "contig.tif", {p});
+    TiffFile contig(dir / "contig.tif");
+    std::vector<FileSpan> none;
+    EXPECT_FALSE(AppendPageSpans(contig, 0, 0, 0, 0, &none));
+    p.planar = PLANARCONFIG_SEPARATE, p.compression = COMPRESSION_ADOBE_DEFLATE;
+    test::WriteTiff(dir / "deflate.tif", {p});
+    TiffFile packed(dir / "deflate.tif");
+    EXPECT_FALSE(AppendPageSpans(packed, 0, 0, 0, 0, &none));
+    const std::vector<uint8_t> bytes = test::ReadFileBytes(dir / "separate.tif");
+    TiffFile memory("memory.tif", bytes.data(), bytes.size());
+    EXPECT_FALSE(AppendPageSpans(memory, 0, 0, 0, 0, &none));
+    EXPECT_TRUE(none.empty());
 }
 
 }  // namespace
