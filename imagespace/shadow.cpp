@@ -355,7 +355,7 @@ bool Shadow(std::vector<float> &shade, const ChannelImage &src, const ShadowPara
     // (2) the window's two edge columns i = −25 and i = 24 (not among the nearest), also
     //     16 pixels at once; (3) the rest, rows i ∈ [−24, 24) per pixel (RowWalk), rows
     //     nearest first (j = 0, −1, 1, −2, …), the taps of (1) and the centre zeroed.
-    constexpr size_t kLaneTaps = 128;
+    constexpr size_t kLaneTaps = 256;
     constexpr int kRowWalkLanes = 4;  // at most this many slow lanes take the row walk
     std::vector<uint8_t> inLanes(size_t(kSide) * kSide, 0);
     auto slot = [](int i, int j) { return size_t(i + kRadius) * kSide + size_t(j + kRadius); };
