@@ -171,19 +171,28 @@ Image RenderScene(const Scene &sceneIn, VolumeProvider &volumes) {
     ApplyLinks(scene);
     Camera camera = SceneCameraFor(scene, SceneBounds(scene, volumes));
 
-    // The meshes of the view, in world space, as one BVH built once for the frame.
-    std::unique_ptr<EmbreeScene> meshScene;
-    std::vector<Mesh> meshes;
-    for (const MeshLayer &m : scene.meshes) {
-        if (!m.visible) continue;
-        Mesh mesh = volumes.GetMesh(m.file);
-        if (!m.name.empty()) mesh.name = m.name;
-        mesh.look = m.look;
-        mesh.transform = m.transform;
-        meshes.push_back(std::move(mesh));
+    // The meshes of the view, in world space, as one BVH: built once for this mesh set
+    // and kept by the provider for the next frame (a movie's frames share it).
+    std::vector<MeshLayer> shown;
+    for (const MeshLayer &m : scene.meshes)
+        if (m.visible) shown.push_back(m);
+    VolumeProvider::MeshSceneCache &cache = volumes.meshSceneCache;
+    if (shown.empty()) {
+        cache = {};
+    } else if (!cache.scene || cache.layers != shown) {
+        std::vector<Mesh> meshes;
+        for (const MeshLayer &m : shown) {
+            Mesh mesh = volumes.GetMesh(m.file);
+            if (!m.name.empty()) mesh.name = m.name;
+            mesh.look = m.look;
+            mesh.transform = m.transform;
+            meshes.push_back(std::move(mesh));
+        }
+        cache.scene.reset();  // one BVH in memory at a time
+        cache.scene = std::make_shared<const EmbreeScene>(meshes);
+        cache.layers = shown;
     }
-    if (!meshes.empty()) meshScene = std::make_unique<EmbreeScene>(meshes);
-    meshes.clear();
+    const std::shared_ptr<const EmbreeScene> meshScene = cache.scene;
     bool meshesShown = false;
 
     Image combined(camera.width, camera.height);

@@ -9,9 +9,13 @@
 // This is the only place that hands ChannelImages from raymarch/ to imagespace/.
 #pragma once
 
+#include <memory>
+#include <vector>
+
 #include "core/image.h"
 #include "core/mesh.h"
 #include "core/scene.h"
+#include "raymarch/embree_scene.h"
 
 namespace fluoray {
 
@@ -25,6 +29,13 @@ class VolumeProvider {
     // The mesh geometry of a file (Scene::meshes; look and transform come from the
     // scene). Throws fluoray::Error naming the file; the default has no mesh reader.
     virtual const Mesh &GetMesh(const std::string &file);
+
+    // The BVH of the last mesh set rendered (RenderScene), kept so that the frames of a
+    // movie with the same meshes build it once. Not for other callers.
+    struct MeshSceneCache {
+        std::vector<MeshLayer> layers;
+        std::shared_ptr<const EmbreeScene> scene;
+    } meshSceneCache;
 };
 
 // The camera the scene describes, framing `bounds` (world units).

@@ -333,8 +333,22 @@ TEST(MeshRender, SceneFileMeshesRenderRoundTripAndReportErrors) {
     EXPECT_NEAR(c.r, c.b, 1e-6f);
     EXPECT_GT(c.g, c.r + 0.5f);
     EXPECT_EQ(img.Pixel(0, 0).g, 0.0f);  // outside it
+    // The BVH is built once per mesh set and reused by the next frame (a movie's), and
+    // rebuilt when the set changes; images are those of a fresh provider.
+    const EmbreeScene *built = p.meshSceneCache.scene.get();
+    ASSERT_NE(built, nullptr);
+    EXPECT_EQ(RenderScene(scene, p).rgba, img.rgba);
+    EXPECT_EQ(p.meshSceneCache.scene.get(), built);
+    scene.meshes[0].look.color = {1, 0, 0};
+    Image red = RenderScene(scene, p);
+    EXPECT_NE(p.meshSceneCache.scene.get(), built);
+    EXPECT_GT(red.Pixel(4, 4).r, red.Pixel(4, 4).g + 0.5f);
+    MeshProvider fresh;
+    fresh.volumes = p.volumes;
+    EXPECT_EQ(RenderScene(scene, fresh).rgba, red.rgba);
     scene.meshes[0].visible = false;
     EXPECT_EQ(RenderScene(scene, p).Pixel(4, 4).g, 0.0f);
+    EXPECT_EQ(p.meshSceneCache.scene, nullptr);
 
     auto error = [&](const std::string &meshJson) {
         try {
