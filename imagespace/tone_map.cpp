@@ -319,10 +319,10 @@ bool ToneMap(Image &dst, const Image &src, const ToneParams &params, ROI roi,
                                        t.rel1.data(), t.f.data(), chunks);
                     else
                         LevelRow(l, rows[k][ch].data(), t.i0.data(), t.i1.data(), t.f.data(), n);
-                    GammaPowRow(l, l, n, gamma);
+                    if (gamma != 1.0f) GammaPowRow(l, l, n, gamma);  // x^1 = x
                 }
             for (int x = 0; x < n; ++x) in[size_t(x)] = s[size_t(x) * 4 + ch];
-            GammaPowRow(in.data(), in.data(), n, gamma);
+            if (gamma != 1.0f) GammaPowRow(in.data(), in.data(), n, gamma);
             const float b = BrightnessRemap(params.brightness[ch]);
             const float *l0 = lv[0].data(), *l1 = lv[1].data(), *l2 = lv[2].data(),
                         *l3 = lv[3].data(), *l4 = lv[4].data();
@@ -412,7 +412,8 @@ bool ViewPass(Image &dst, const Image &src, const ToneParams &params, glm::vec3 
         for (int ch = 0; ch < 3; ++ch) {
             p[ch].resize(size_t(n));
             for (int x = 0; x < n; ++x) p[ch][size_t(x)] = s[size_t(x) * 4 + ch];
-            GammaPowRow(p[ch].data(), p[ch].data(), n, params.gamma[ch]);
+            if (params.gamma[ch] != 1.0f)
+                GammaPowRow(p[ch].data(), p[ch].data(), n, params.gamma[ch]);
         }
         ViewRow(&dst.rgba[dst.Index(r.x0, y) * 4], s, p[0].data(), p[1].data(), p[2].data(), n, b,
                 hh, bg);

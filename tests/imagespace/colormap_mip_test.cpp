@@ -2,6 +2,10 @@
 // (spec section 5, last paragraph).
 #include <gtest/gtest.h>
 
+#include <cmath>
+
+#include <cstring>
+
 #include <random>
 
 #include "core/error.h"
@@ -63,6 +67,45 @@ TEST(ColormapMip, RangeAppliesToAttribute) {
     params.low = 2.0f;
     params.high = 6.0f;
     EXPECT_EQ(ColormapMip(src, params).Pixel(0, 0), glm::vec4(0, 1, 1, 1));
+}
+
+TEST(ColormapMip, ImageEqualsPixelFunctionBitwise) {
+    // The row loops (one per map, branch-free) against ColormapMipPixel, for every map,
+    // both directions, a range, alpha power 1 and 2, and maxValue ≤ 0, NaN and > 1.
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> uni(-0.3f, 1.3f);
+    ChannelImage c(29, 7, true);
+    for (size_t p = 0; p < c.image.PixelCount(); ++p) {
+        c.maxValue[p] = p % 17 == 3 ? NAN : uni(rng);
+        c.attribute[p] = uni(rng);
+        c.image.depth[p] = float(p);
+    }
+    for (int m = 0; m <= int(ColormapName::IncreasedTransparency); ++m)
+        for (float inverse : {1.0f, -1.0f})
+            for (float power : {1.0f, 2.0f}) {
+                ColormapMipParams params;
+                params.colormap = ColormapName(m);
+                params.inverse = inverse;
+                params.color1 = glm::vec3(0.9f, 0.4f, 0.2f);
+                params.color2 = glm::vec3(0.1f, 0.3f, 0.8f);
+                params.low = 0.1f;
+                params.high = 0.9f;
+                params.alphaPower = power;
+                Image out;
+                ASSERT_TRUE(ColormapMip(out, c, params));
+                for (int y = 0; y < c.image.height; ++y)
+                    for (int x = 0; x < c.image.width; ++x) {
+                        const size_t i = c.image.Index(x, y);
+                        const glm::vec4 want =
+                            ColormapMipPixel(c.maxValue[i], c.attribute[i], params);
+                        const glm::vec4 got = out.Pixel(x, y);
+                        for (int ch = 0; ch < 4; ++ch)
+                            ASSERT_EQ(std::memcmp(&want[ch], &got[ch], sizeof(float)), 0)
+                                << "map " << m << " inv " << inverse << " p " << power << " at "
+                                << x << "," << y;
+                        ASSERT_EQ(out.depth[i], c.image.depth[i]);
+                    }
+            }
 }
 
 TEST(ColormapMip, RequiresMipData) {
