@@ -9,6 +9,7 @@
 #include <pugixml.hpp>
 
 #include "io/raw.h"
+#include "io/span_reader.h"
 
 namespace fluoray {
 
@@ -343,8 +344,43 @@ Dataset ReadCzi(const std::string &path, const ReadOptions &options) {
     AllocateDataset(path, size, channels, int(extent[4]), pf.type,
                     std::max<uint64_t>(bound, 0) * (chosen.size() > 1 ? 4 : 1), &dataset);
     const size_t sb = SampleBytes(pf.type), pixelBytes = sb * size_t(pf.samples);
+    // The fast route (io/span_reader.h): one grey subblock per plane, stored raw and
+    // covering the whole plane, is a span of its volume.
+    std::vector<FileSpan> spans;
+    bool direct = pf.samples == 1 && (pf.type == SampleType::U8 || pf.type == SampleType::U16 ||
+                                      pf.type == SampleType::F32);
+    const uint64_t planeBytes = uint64_t(size.x) * uint64_t(size.y) * sb;
+    for (const DirectoryEntry *e : chosen) {
+        if (!direct) break;
+        const uint64_t s = uint64_t(e->filePosition), d = s + kSegmentHeader;
+        const DimensionEntry *x = e->Dim('X'), *y = e->Dim('Y');
+        if (SegmentId(v, s) != "ZISRAWSUBBLOCK" || x->start != lo[0] || y->start != lo[1] ||
+            x->storedSize != size.x || y->storedSize != size.y) {
+            direct = false;
+            break;
+        }
+        const int32_t metaSize = v.I32(d, "subblock header");
+        const int64_t dataSize = v.I64(d + 8, "subblock header");
+        DirectoryEntry own;
+        const uint64_t entrySize = ParseEntry(v, d + 16, &own);
+        const bool raw = e->compression == 0 || ((e->compression == 5 || e->compression == 6) &&
+                                                 uint64_t(dataSize) == planeBytes);
+        if (metaSize < 0 || dataSize < 0 || !raw || uint64_t(dataSize) < planeBytes) {
+            direct = false;
+            break;
+        }
+        const uint64_t dataPos = d + std::max<uint64_t>(256, 16 + entrySize) + uint64_t(metaSize);
+        v.Check(dataPos, planeBytes, "subblock data");
+        const int z = int(e->Start('Z') - lo[2]), c = int(e->Start('C') - lo[3]),
+                  t = int(e->Start('T') - lo[4]);
+        spans.push_back({dataPos, planeBytes, size_t(t) * size_t(channels) + size_t(c),
+                         uint64_t(z) * planeBytes});
+    }
+    direct = direct && SpansTile(spans, dataset);
+    if (direct) ReadSpans(path, spans, &dataset);
     std::vector<uint8_t> pixels;
     for (const DirectoryEntry *e : chosen) {
+        if (direct) break;
         uint64_t s = uint64_t(e->filePosition);
         if (SegmentId(v, s) != "ZISRAWSUBBLOCK")
             throw FileError(path, "no ZISRAWSUBBLOCK segment at offset " + std::to_string(s));
@@ -384,7 +420,7 @@ Dataset ReadCzi(const std::string &path, const ReadOptions &options) {
     info.extra.emplace_back("scenes", std::to_string(scenes.size()));
     info.extra.emplace_back("scene", std::to_string(sceneIndex));
     info.extra.emplace_back("subblocks", std::to_string(chosen.size()));
-    FinishDataset(&dataset, options);
+    FinishDataset(&dataset, options, !direct);
     return dataset;
 }
 

@@ -133,29 +133,9 @@ class SpanReader {
     }
 
   private:
-    // The spans must tile the volumes: sorted by (volume, at), each starts where the
-    // previous ended and each volume ends full.
     void Check() {
-        std::vector<size_t> order(spans_.size());
-        for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-        std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-            return spans_[a].volume != spans_[b].volume ? spans_[a].volume < spans_[b].volume
-                                                        : spans_[a].at < spans_[b].at;
-        });
-        size_t k = 0;
-        for (size_t v = 0; v < dataset_->volumes.size(); ++v) {
-            uint64_t filled = 0;
-            for (; k < order.size() && spans_[order[k]].volume == v; ++k) {
-                const FileSpan &s = spans_[order[k]];
-                if (s.at != filled || s.offset > std::numeric_limits<uint64_t>::max() - s.bytes)
-                    break;
-                filled += s.bytes;
-            }
-            if (filled != dataset_->volumes[v].bytes.size())
-                throw FileError(path_,
-                                "internal: the data spans do not fill volume " + std::to_string(v));
-        }
-        if (k != order.size()) throw FileError(path_, "internal: data spans outside the volumes");
+        if (!SpansTile(spans_, *dataset_))
+            throw FileError(path_, "internal: the data spans do not tile the volumes");
     }
 
     // Joins spans that continue each other both in the file and in the volume (the strips
@@ -344,6 +324,29 @@ class SpanReader {
 };
 
 }  // namespace
+
+// Sorted by (volume, at), each span starts where the previous one of its volume ended
+// and each volume ends full.
+bool SpansTile(const std::vector<FileSpan> &spans, const Dataset &dataset) {
+    std::vector<size_t> order(spans.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+        return spans[a].volume != spans[b].volume ? spans[a].volume < spans[b].volume
+                                                  : spans[a].at < spans[b].at;
+    });
+    size_t k = 0;
+    for (size_t v = 0; v < dataset.volumes.size(); ++v) {
+        uint64_t filled = 0;
+        for (; k < order.size() && spans[order[k]].volume == v; ++k) {
+            const FileSpan &s = spans[order[k]];
+            if (s.at != filled || s.offset > std::numeric_limits<uint64_t>::max() - s.bytes)
+                return false;
+            filled += s.bytes;
+        }
+        if (filled != dataset.volumes[v].bytes.size()) return false;
+    }
+    return k == order.size();
+}
 
 void ReadSpans(const std::string &path, const std::vector<FileSpan> &spans, Dataset *dataset,
                SpanRoute route) {

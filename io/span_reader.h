@@ -28,6 +28,10 @@ struct FileSpan {
     uint64_t at = 0;
 };
 
+// True when the spans cover every byte of every volume of the dataset exactly once (what
+// ReadSpans requires); for readers whose files may leave gaps (CZI mosaics).
+bool SpansTile(const std::vector<FileSpan> &spans, const Dataset &dataset);
+
 // How ReadSpans moves the bytes: Auto picks as the file comment says; Direct (O_DIRECT
 // and threads whatever the size or cache state, still pread where the file system
 // refuses O_DIRECT) and Buffered (threaded pread) exist so that tests reach both.
