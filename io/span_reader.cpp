@@ -252,8 +252,12 @@ class SpanReader {
                 // Copy and scan in cache-sized blocks: the scan reads what the copy just
                 // wrote.
                 const size_t kBlock = size_t(64) << 10;
-                for (size_t o = 0; o < n; o += kBlock) {
-                    const size_t m = std::min(kBlock, n - o);
+                const uint64_t sb = VoxelBytes(v.type);
+                for (size_t o = 0, m; o < n; o += m) {
+                    // Blocks end on sample boundaries, so that only the piece's own ends
+                    // can cut a sample.
+                    m = std::min(kBlock, n - o);
+                    if (o + m < n) m -= size_t((at + o + m) % sb);
                     std::memcpy(dst + o, src + (a - base) + o, m);
                     Scan(v, s.volume, at + o, m, w);
                 }
