@@ -154,12 +154,38 @@ struct TiffFile::Impl {
         if (fd >= 0) ::close(fd);
     }
 
+    // While the directories are read (Open, one thread), small reads are served from one
+    // cached 16 KiB block: the walk and libtiff read each IFD in about seven small
+    // pieces, each a system call (57,000 for a 2048-page stack).
+    bool caching = false;
+    mutable std::vector<uint8_t> block;
+    mutable uint64_t blockStart = 0;
+
     bool Read(uint64_t offset, void *dst, size_t n) const {
         if (offset > size || n > size - offset) return false;
         if (memory) {
             std::memcpy(dst, memory + offset, n);
             return true;
         }
+        if (caching && n <= 4096) {
+            if (offset < blockStart || offset + n > blockStart + block.size()) {
+                const uint64_t start = offset / 4096 * 4096;
+                block.resize(size_t(std::min<uint64_t>(16384, size - start)));
+                blockStart = start;
+                if (!ReadFd(start, block.data(), block.size())) {
+                    block.clear();
+                    return false;
+                }
+            }
+            if (offset + n <= blockStart + block.size()) {
+                std::memcpy(dst, block.data() + (offset - blockStart), n);
+                return true;
+            }
+        }
+        return ReadFd(offset, dst, n);
+    }
+
+    bool ReadFd(uint64_t offset, void *dst, size_t n) const {
         uint8_t *out = static_cast<uint8_t *>(dst);
         while (n > 0) {
             ssize_t got = ::pread(fd, out, n, off_t(offset));
@@ -464,6 +490,7 @@ void TiffFile::Open() {
     InstallGlobalHandlers();
     Impl &m = *impl_;
     fileSize_ = m.size;
+    m.caching = true;
     m.WalkIfds();
 
     TIFFOpenOptions *opts = TIFFOpenOptionsAlloc();
@@ -478,6 +505,8 @@ void TiffFile::Open() {
     if (!m.tif) m.FailLibtiff(-1, "cannot open as TIFF");
     m.pages.reserve(m.ifdOffsets.size());
     for (int i = 0; i < int(m.ifdOffsets.size()); ++i) m.pages.push_back(m.ReadInfo(i));
+    m.caching = false;
+    m.block = std::vector<uint8_t>();
 }
 
 int TiffFile::PageCount() const {
