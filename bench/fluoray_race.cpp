@@ -11,6 +11,8 @@
 
 #include <hwy/targets.h>
 
+#include "core/allocation.h"
+
 #include "bench/bench_volume.h"
 #include "bench/fluoray_race.h"
 #include "core/parallel.h"
@@ -175,6 +177,7 @@ int RaceRender(const std::string &dir, RenderMode mode, Projection proj, int fra
 
 int RaceMain(int argc, char **argv) {
     using namespace fluoray;
+    KeepLargeAllocations();  // as the fluoray executable does (cli/main.cpp)
     // FLUORAY_RACE_NO_AVX512: the AVX2 kernel instead, to compare targets (AVX2 measured
     // 10-15% slower on this machine).
     if (std::getenv("FLUORAY_RACE_NO_AVX512")) hwy::DisableTargets(HWY_AVX3 | HWY_AVX3_DL);

@@ -3,9 +3,11 @@
 #include <exception>
 
 #include "cli/command.h"
+#include "core/allocation.h"
 #include "core/error.h"
 
 int main(int argc, char **argv) {
+    fluoray::KeepLargeAllocations();  // frames reuse their buffers (core/allocation.h)
     CLI::App app{"fluoray: CPU volume rendering of confocal and fluorescence microscopy data",
                  "fluoray"};
     app.require_subcommand(1);
