@@ -284,9 +284,7 @@ bool ToneMap(Image &dst, const Image &src, const ToneParams &params, ROI roi,
         // Every lane does ToneMapPixel's operations in ToneMapPixel's order (Pow is
         // GammaPow in both), so the result is bit-identical to ToneMapReference.
         // The row buffers are per thread and reused (no allocation per row).
-        thread_local std::vector<float> rows[kLevels][3], lv[kLevels], in, out;
-        in.resize(size_t(padded));
-        out.resize(size_t(padded));
+        thread_local std::vector<float> rows[kLevels][3], lv[kLevels], in[4], out[3];
         for (int k = 0; k < kLevels; ++k) {
             if (!equalize) {
                 lv[k].assign(size_t(padded), 1.0f);
@@ -297,17 +295,28 @@ bool ToneMap(Image &dst, const Image &src, const ToneParams &params, ROI roi,
             LinearTap ty = LevelTap(y, h, level.height);
             const float *r0 = level.Row(ty.i0), *r1 = level.Row(ty.i1);
             const int lw = level.width;
-            for (int ch = 0; ch < 3; ++ch) {
-                // kChunk zeros past the end: a chunk's load may reach past the last sample.
-                rows[k][ch].resize(size_t(lw) + kChunk);
-                float *v = rows[k][ch].data();
-                for (int j = 0; j < lw; ++j)
-                    v[j] = Mix(r0[size_t(j) * 3 + ch], r1[size_t(j) * 3 + ch], ty.f);
-                std::fill(v + lw, v + lw + kChunk, 0.0f);
+            // kChunk zeros past the end: a chunk's load may reach past the last sample.
+            for (int ch = 0; ch < 3; ++ch) rows[k][ch].resize(size_t(lw) + kChunk);
+            float *v0 = rows[k][0].data(), *v1 = rows[k][1].data(), *v2 = rows[k][2].data();
+            for (int j = 0; j < lw; ++j) {
+                v0[j] = Mix(r0[size_t(j) * 3 + 0], r1[size_t(j) * 3 + 0], ty.f);
+                v1[j] = Mix(r0[size_t(j) * 3 + 1], r1[size_t(j) * 3 + 1], ty.f);
+                v2[j] = Mix(r0[size_t(j) * 3 + 2], r1[size_t(j) * 3 + 2], ty.f);
             }
+            for (float *v : {v0, v1, v2}) std::fill(v + lw, v + lw + kChunk, 0.0f);
         }
         const float *s = &src.rgba[src.Index(r.x0, y) * 4];
         float *d = &dst.rgba[dst.Index(r.x0, y) * 4];
+        // The row's colour as planes (one pass over the interleaved pixels; all of it is
+        // read before anything is written, so dst may be src).
+        for (int ch = 0; ch < 4; ++ch) in[ch].resize(size_t(padded));
+        for (int ch = 0; ch < 3; ++ch) out[ch].resize(size_t(padded));
+        for (int x = 0; x < n; ++x) {
+            in[0][size_t(x)] = s[size_t(x) * 4 + 0];
+            in[1][size_t(x)] = s[size_t(x) * 4 + 1];
+            in[2][size_t(x)] = s[size_t(x) * 4 + 2];
+            in[3][size_t(x)] = s[size_t(x) * 4 + 3];
+        }
         for (int ch = 0; ch < 3; ++ch) {
             const float gamma = params.gamma[ch], hh = params.equalize[ch];
             if (equalize)
@@ -321,15 +330,19 @@ bool ToneMap(Image &dst, const Image &src, const ToneParams &params, ROI roi,
                         LevelRow(l, rows[k][ch].data(), t.i0.data(), t.i1.data(), t.f.data(), n);
                     if (gamma != 1.0f) GammaPowRow(l, l, n, gamma);  // x^1 = x
                 }
-            for (int x = 0; x < n; ++x) in[size_t(x)] = s[size_t(x) * 4 + ch];
-            if (gamma != 1.0f) GammaPowRow(in.data(), in.data(), n, gamma);
+            float *c = in[ch].data();
+            if (gamma != 1.0f) GammaPowRow(c, c, n, gamma);
             const float b = BrightnessRemap(params.brightness[ch]);
             const float *l0 = lv[0].data(), *l1 = lv[1].data(), *l2 = lv[2].data(),
                         *l3 = lv[3].data(), *l4 = lv[4].data();
-            ToneRow(out.data(), in.data(), l0, l1, l2, l3, l4, n, b, hh);
-            for (int x = 0; x < n; ++x) d[size_t(x) * 4 + ch] = out[size_t(x)];
+            ToneRow(out[ch].data(), c, l0, l1, l2, l3, l4, n, b, hh);
         }
-        for (int x = 0; x < n; ++x) d[size_t(x) * 4 + 3] = s[size_t(x) * 4 + 3];
+        for (int x = 0; x < n; ++x) {
+            d[size_t(x) * 4 + 0] = out[0][size_t(x)];
+            d[size_t(x) * 4 + 1] = out[1][size_t(x)];
+            d[size_t(x) * 4 + 2] = out[2][size_t(x)];
+            d[size_t(x) * 4 + 3] = in[3][size_t(x)];
+        }
         if (&dst != &src)
             std::memcpy(&dst.depth[dst.Index(r.x0, y)], &src.depth[src.Index(r.x0, y)],
                         sizeof(float) * size_t(n));
