@@ -114,6 +114,11 @@ std::vector<Scene> Scenes() {
         ms.fog = 0.7f, tf.transparent = true, tf.offset = 0.6f;
         ms.clip = Box{glm::vec3(0.1f, 0.2f, 0.0f), glm::vec3(0.9f, 0.7f, 0.8f)};
     });
+    add("dvr-clip-surface", [](TransferFunction &tf, MarchSettings &ms) {
+        tf.gamma3d = 0.7f;
+        ms.surfaceDepth = true;
+        ms.clip = Box{glm::vec3(0.15f, 0.0f, 0.3f), glm::vec3(0.8f, 0.6f, 1.0f)};
+    });
     add("dvr-no-early-stop", [](TransferFunction &tf, MarchSettings &ms) {
         tf.alpha = 1.0f, ms.earlyTermination = 2.0f;
     });
@@ -121,6 +126,10 @@ std::vector<Scene> Scenes() {
     add("mip", [](TransferFunction &, MarchSettings &ms) { ms.mode = RenderMode::Mip; });
     add("mip-surface-gamma", [](TransferFunction &tf, MarchSettings &ms) {
         ms.mode = RenderMode::Mip, ms.surfaceDepth = true, tf.gamma3d = 1.5f;
+    });
+    add("mip-clip", [](TransferFunction &, MarchSettings &ms) {
+        ms.mode = RenderMode::Mip;
+        ms.clip = Box{glm::vec3(0.2f, 0.1f, 0.0f), glm::vec3(1.0f, 0.9f, 0.55f)};
     });
     add("mip-invert-transparent", [](TransferFunction &tf, MarchSettings &ms) {
         ms.mode = RenderMode::Mip, tf.invert = true, tf.transparent = true;
