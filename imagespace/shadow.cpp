@@ -287,7 +287,10 @@ bool Shadow(std::vector<float> &shade, const ChannelImage &src, const ShadowPara
     if (!Valid(src)) return false;
     ShadowField f = MakeField(src, params);
     const int w = f.width, h = f.height;
-    shade.assign(src.image.PixelCount(), 1.0f);
+    shade.resize(src.image.PixelCount());
+    imagespace::ParallelRows(ROI{0, w, 0, h}, [&](int y) {
+        std::fill(shade.begin() + ptrdiff_t(w) * y, shade.begin() + ptrdiff_t(w) * (y + 1), 1.0f);
+    });
     if (w == 0 || h == 0) return true;
     ShadowWorkspace local;
     ShadowWorkspace &ws = workspace ? *workspace : local;
