@@ -148,7 +148,9 @@ TEST(FrameCache, PeakStaysWithinBudgetPlusOneFrame) {
         FrameCacheStats s = cache.Stats();
         EXPECT_LE(s.peakBytes, budget + kFrameBytes) << budgetFrames << " frames of budget";
         // With room for the held frame and one more, reading ahead happens.
-        if (budgetFrames >= 2) EXPECT_GT(s.readAheadUsed, 0u) << budgetFrames << " frames";
+        if (budgetFrames >= 2) {
+            EXPECT_GT(s.readAheadUsed, 0u) << budgetFrames << " frames";
+        }
         EXPECT_EQ(s.hits + s.misses + s.readAheadUsed, 400u);
     }
 }
