@@ -21,6 +21,8 @@
 
 #include "core/camera.h"
 #include "core/scene.h"
+#include "core/transfer_function.h"
+#include "core/volume.h"
 
 namespace fluoray {
 
@@ -49,6 +51,24 @@ glm::dmat3 FluoRenderObjectRotation(glm::dvec3 objRotDeg);
 // the centre ray nearest obj_center, snapped to the centre of its voxel in a grid of
 // `spacing` whose first voxel starts at the origin. Returns the view with obj_trans set.
 FluoRenderView PinRotationCentre(const FluoRenderView &view, glm::dvec3 spacing);
+
+// FluoRender's eye in world space (the look-at eye, before the orthographic camera's
+// step back): the origin of its eye-space z, which its fog measures.
+glm::dvec3 FluoRenderEye(const FluoRenderView &view);
+
+// The world point at the view's rotation centre: obj_center − Mᵀ·obj_trans.
+glm::dvec3 FluoRenderOrigin(const FluoRenderView &view);
+
+// FluoRender's pick of the voxel under the canvas centre (VolumePoint::GetPointVolume),
+// restated: from the entry of the centre ray (camera.position + t·forward) into the
+// volume's bounds it steps |spacing|/r, takes voxel floor(p/spacing) (skipping points
+// outside `clip`, fractions per axis) and its transferred value u = A·t(v) (section 1
+// steps 1–5, nearest voxel, no gradient); DVR accumulates 1 − (1 − u)^r "over" until the
+// sum exceeds `threshold`, MIP keeps the largest u. *point is the chosen voxel's centre.
+// When nothing passes, the centre ray's entry into the clip box is taken (FluoRender's
+// GetPointVolumeBox). Returns false when the ray misses the clip box.
+bool FluoRenderPick(const Volume &volume, const TransferFunction &tf, bool mip, const Box &clip,
+                    const Camera &camera, double threshold, glm::dvec3 *point);
 
 // The camera of `view` on a width × height canvas.
 Camera FluoRenderCamera(const FluoRenderView &view, int width, int height);

@@ -108,6 +108,34 @@ struct SceneCamera {
     }
 };
 
+// Behaviours of FluoRender 2.26 that differ from the spec, followed only when rendering
+// one of its projects (io/vrp.h sets them; docs/fluorender-fidelity.md gives the
+// evidence). With enabled = false, every scene that is not a .vrp, the spec holds.
+struct FluoRenderCompat {
+    bool enabled = false;
+    // FluoRender's eye (world). Its fog measures depth as |eye-space z| from this point
+    // and ramps over the |z| of the first channel's clipped box's extremes
+    // (VRenderGLView::CalcFogRange), not from the box's nearest to farthest depth.
+    glm::dvec3 eye{0.0};
+    // The pinned rotation centre: with pin (pin_rot_center = 1), or autoPin and a
+    // displayed zoom above 10 (scale through scale_mode and radius), the voxel under the
+    // canvas centre is picked in the first channel at render time
+    // (core/fluorender_camera.h, FluoRenderPick), the view re-centred on it when that
+    // moves the object by more than ten voxels, and the fog starts at its depth.
+    bool pin = false;
+    bool autoPin = false;
+    int scaleMode = 0;
+    double scale = 1.0, radius = 0.0;
+    glm::dvec3 origin{0.0};  // the world point at the view's rotation centre before the pin
+    // The gradient's z step is min(1/nx, 1/nz) in texture units (VOL_GRAD_COMPUTE), not
+    // one voxel (MarchSettings::fluorenderGradient).
+    bool gradientZStep = false;
+    // The fog ramp in camera depths (MarchSettings::fogEye…fogEnd), derived from the
+    // above by RenderScene (render/scene_renderer.h); callers leave them 0.
+    float fogEye = 0.0f, fogStart = 0.0f, fogEnd = 0.0f;
+    bool operator==(const FluoRenderCompat &) const = default;
+};
+
 struct Scene {
     int version = 1;
     int width = 512, height = 512;
@@ -120,6 +148,7 @@ struct Scene {
     float fog = 0.0f;  // depth attenuation intensity, 0 = off
     std::vector<Group> layers;
     std::vector<MeshLayer> meshes;
+    FluoRenderCompat fluorender;  // FluoRender compatibility (.vrp projects only)
     bool operator==(const Scene &) const = default;
 };
 

@@ -566,15 +566,25 @@ Scene ParseProject(const std::string &text, const std::string &name, const std::
     double minor = 26.0;
     p.Number("", "ver_minor", &minor, 0.0, 1e6);
     if (major <= 2 && minor < 24.3) fv.objRotDeg += glm::dvec3(0.0, 180.0, 180.0);
-    // A pinned rotation centre re-centres the object on the voxel under the canvas centre
-    // (of the first volume, FluoRender's current one when none is selected).
+    // FluoRender compatibility (core/scene.h): its eye for the fog, and the pinned
+    // rotation centre, which re-centres the object on the voxel under the canvas centre of
+    // the first volume (FluoRender's current one when none is selected) at render time,
+    // when pin_rot_center = 1 or the displayed zoom exceeds 10.
     bool pin = false;
     p.Bool(pr, "pin_rot_center", &pin);
-    if (pin && !volumes.empty()) {
-        glm::dvec3 spacing = volumes[0].channel.source.spacing;
-        if (spacing.x > 0.0) fv = PinRotationCentre(fv, spacing);
-    }
+    int scaleMode = 0;
+    p.Int(pr, "scale_mode", &scaleMode, 0, 2);
     scene.camera = FluoRenderSceneCamera(fv);
+    FluoRenderCompat &fc = scene.fluorender;
+    fc.enabled = true;
+    fc.eye = FluoRenderEye(fv);
+    fc.origin = FluoRenderOrigin(fv);
+    fc.pin = pin && !fv.free;
+    fc.autoPin = !fv.free;
+    fc.scaleMode = scaleMode;
+    fc.scale = fv.scale;
+    fc.radius = fv.radius;
+    fc.gradientZStep = true;
 
     p.Vec3(pr, "backgroundcolor", &scene.background, 0.0, 1.0);
     bool fog = false;
@@ -587,13 +597,9 @@ Scene ParseProject(const std::string &text, const std::string &name, const std::
     p.Vec3(pr, "brightness", &brightness, 0.0, 1e3);
     p.Vec3(pr, "hdr", &hdr, 0.0, 1.0);
     scene.viewTone = ToneParams(glm::vec3(gamma), glm::vec3(brightness), glm::vec3(hdr));
-    p.Skip(pr, {"drawall",         "nearclip",
-                "farclip",         "drawtype",
-                "peellayers",      "draw_camctr",
-                "draw_info",       "draw_legend",
-                "translation",     "centereyedist",
-                "initdist",        "scale_mode",
-                "disp_scale_bar",  "disp_scale_bar_text",
+    p.Skip(pr, {"drawall", "nearclip", "farclip", "drawtype", "peellayers", "draw_camctr",
+                "draw_info", "draw_legend", "translation", "centereyedist", "initdist"});
+    p.Skip(pr, {"disp_scale_bar",  "disp_scale_bar_text",
                 "sb_length",       "sb_text",
                 "sb_num",          "sb_unit",
                 "sync_r",          "sync_g",

@@ -16,17 +16,20 @@
 // - [views/0/layers/N]: groups (type 5: name, display, gamma/brightness/hdr, syncs, the
 //   member volumes) and bare volumes (type 2).
 // - [views/0/properties]: persp, aov, free, center, rotation, zero_quat, radius, scale,
-//   obj_center, obj_trans, obj_rot, pin_rot_center (→ core/fluorender_camera.h),
+//   obj_center, obj_trans, obj_rot, pin_rot_center, scale_mode (→ core/fluorender_camera.h),
 //   backgroundcolor,
 //   volmethod (1 layered, 2 depth, 3 composite), fog and fogintensity, gamma, brightness,
 //   hdr (the view-level pass).
+// FluoRender compatibility (Scene::fluorender, core/scene.h): a project's scene follows
+// FluoRender where it departs from the spec: the gradient's z step, the fog's range from
+// FluoRender's eye, and the pinned rotation centre (pin_rot_center = 1, or FluoRender's
+// automatic pin when the displayed zoom exceeds 10), resolved at render time from the
+// data (render/scene_renderer.h). docs/fluorender-fidelity.md gives the evidence.
 // Keys that only FluoRender's user interface uses (scale bar, brushes, panels, memory
 // settings, ...) are known and skipped silently. Unknown keys, and known features fluoray
 // does not render (meshes, masks, white-shading modes), are collected into one warning.
-// Values FluoRender derives on load (translation, centereyedist, nearclip, farclip,
-// scale_mode's displayed ratio) are not used. pin_rot_center = 1 re-centres the object on
-// a voxel centre (core/fluorender_camera.h, PinRotationCentre); FluoRender's automatic
-// pinning at high zoom is not reproduced.
+// Values FluoRender derives on load (translation, centereyedist, nearclip, farclip) are
+// not used.
 //
 // Errors (fluoray::Error) name the project file, the line or the section and key: a line
 // that is neither a section nor key=value, a value that does not parse or is out of range,

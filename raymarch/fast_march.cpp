@@ -41,7 +41,8 @@ struct TileStats {
 constexpr float kFaceMargin = 1.0f / 64.0f;
 
 float Fog(const MarchContext &ctx, float depth) {
-    float z = Saturate((depth - ctx.depthNear) / (ctx.depthFar - ctx.depthNear));
+    if (ctx.fogFold) depth = std::fabs(depth - ctx.fogEye);
+    float z = Saturate((depth - ctx.fogStart) / (ctx.fogEnd - ctx.fogStart));
     float f = 1.0f - std::exp(-(2.5f * z) * (2.5f * z));
     return f * ctx.settings.fog;
 }
@@ -253,7 +254,7 @@ PixelResult FastDvr(const Ray &ray, const FastContext &fc, const RaySetup &r, Ti
             glm::vec3 delta(0.0f);
             float g = 0.0f;
             if (ctx.needGradient) {
-                delta = CentralDifference(grid, p, interp);
+                delta = CentralDifference(grid, p, interp, ctx.gradientStepZ);
                 g = ctx.gradientScale * glm::length(delta);
             }
             float vv, tt;
@@ -372,7 +373,8 @@ PixelResult FastMip(const FastContext &fc, const RaySetup &r, TileStats *st) {
                     a = 1.0f - (bestP.z + 0.5f) / ctx.gridSize.z;
                     break;
                 case ColormapSource::Gradient:
-                    a = ctx.gradientScale * glm::length(CentralDifference(grid, bestP, interp));
+                    a = ctx.gradientScale *
+                        glm::length(CentralDifference(grid, bestP, interp, ctx.gradientStepZ));
                     break;
             }
             float range = s.colormapHigh - s.colormapLow;

@@ -72,13 +72,22 @@ MarchContext CommitMarch(const Volume &volume, const TransferFunction &tfIn,
     }
     ctx.depthNear = camera.projection == Projection::Perspective ? std::max(dn, 1e-3f) : dn;
     ctx.depthFar = std::max(df, ctx.depthNear + 1e-6f);
+    ctx.fogStart = ctx.depthNear, ctx.fogEnd = ctx.depthFar;
+    if (settings.fogEnd > settings.fogStart) {
+        ctx.fogFold = true;
+        ctx.fogEye = settings.fogEye;
+        ctx.fogStart = settings.fogStart, ctx.fogEnd = settings.fogEnd;
+    }
+    if (settings.fluorenderGradient)
+        ctx.gradientStepZ = std::min(1.0f, float(volume.size.z) / float(volume.size.x));
     return ctx;
 }
 
 namespace {
 
 float Fog(const MarchContext &ctx, float depth) {
-    float z = Saturate((depth - ctx.depthNear) / (ctx.depthFar - ctx.depthNear));
+    if (ctx.fogFold) depth = std::fabs(depth - ctx.fogEye);
+    float z = Saturate((depth - ctx.fogStart) / (ctx.fogEnd - ctx.fogStart));
     float f = 1.0f - std::exp(-(2.5f * z) * (2.5f * z));
     return f * ctx.settings.fog;
 }
@@ -105,7 +114,7 @@ PixelResult IntegrateDvr(const Ray &ray, const MarchContext &ctx, const RaySetup
         glm::vec3 delta(0.0f);
         float g = 0.0f;
         if (ctx.needGradient) {
-            delta = CentralDifference(grid, p, interp);
+            delta = CentralDifference(grid, p, interp, ctx.gradientStepZ);
             g = ctx.gradientScale * glm::length(delta);
         }
         float v, tt;
@@ -224,7 +233,8 @@ PixelResult IntegrateMip(const Ray &ray, const MarchContext &ctx, const RaySetup
                     a = 1.0f - (bestP.z + 0.5f) / ctx.gridSize.z;
                     break;
                 case ColormapSource::Gradient:
-                    a = ctx.gradientScale * glm::length(CentralDifference(grid, bestP, interp));
+                    a = ctx.gradientScale *
+                        glm::length(CentralDifference(grid, bestP, interp, ctx.gradientStepZ));
                     break;
             }
             float range = s.colormapHigh - s.colormapLow;

@@ -33,7 +33,22 @@ struct MarchContext {
     float gradientScale = 1.0f;  // raw central difference → 0.5·|s|·Δx
     Camera camera;
     float depthNear = 0.0f, depthFar = 1.0f;  // eye depths of the clip box
+    // The fog ramp, from fogStart to fogEnd over the depth d, or over |d − fogEye| when
+    // fogFold (MarchSettings::fogEye…fogEnd); the spec's is depthNear to depthFar.
+    bool fogFold = false;
+    float fogEye = 0.0f, fogStart = 0.0f, fogEnd = 1.0f;
+    float gradientStepZ = 1.0f;  // voxels (MarchSettings::fluorenderGradient)
 };
+
+// CentralDifference (raymarch/sampler.h) with a z step of stepZ voxels (FluoRender
+// compatibility); stepZ = 1 gives the same result to the bit.
+template <typename T>
+glm::vec3 CentralDifference(const VoxelGrid<T> &g, glm::vec3 p, Interpolation interp, float stepZ) {
+    return {Sample(g, p - glm::vec3(1, 0, 0), interp) - Sample(g, p + glm::vec3(1, 0, 0), interp),
+            Sample(g, p - glm::vec3(0, 1, 0), interp) - Sample(g, p + glm::vec3(0, 1, 0), interp),
+            Sample(g, p - glm::vec3(0, 0, stepZ), interp) -
+                Sample(g, p + glm::vec3(0, 0, stepZ), interp)};
+}
 
 MarchContext CommitMarch(const Volume &volume, const TransferFunction &tf,
                          const MarchSettings &settings, const Camera &camera);

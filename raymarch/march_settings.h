@@ -23,6 +23,13 @@ struct MarchSettings {
     Box clip{glm::vec3(0.0f), glm::vec3(1.0f)};
     // Fog / depth attenuation intensity ([C], spec section 1); 0 = off.
     float fog = 0.0f;
+    // FluoRender compatibility (render/scene_renderer.cpp, .vrp projects only). Fog range:
+    // with fogEnd > fogStart the fog depth is |depth − fogEye| and ramps from fogStart to
+    // fogEnd; otherwise (the spec) from the clip box's nearest to its farthest depth.
+    float fogEye = 0.0f, fogStart = 0.0f, fogEnd = 0.0f;
+    // The gradient's z step is min(1, nz/nx) voxels (FluoRender's min(1/nx, 1/nz) in
+    // texture units) instead of the spec's one texel per axis.
+    bool fluorenderGradient = false;
     // Use the plain reference marcher (integrator.h) instead of the fast one
     // (fast_march.h); both give the same image, the reference only more slowly.
     bool reference = false;

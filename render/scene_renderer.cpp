@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "core/error.h"
+#include "core/fluorender_camera.h"
 #include "imagespace/colormap_mip.h"
 #include "imagespace/composite.h"
 #include "imagespace/shading_overlay.h"
@@ -10,6 +11,7 @@
 #include "imagespace/tone_map.h"
 #include "raymarch/depth_group.h"
 #include "raymarch/embree_scene.h"
+#include "raymarch/integrator.h"
 #include "raymarch/render.h"
 #include "raymarch/surface_render.h"
 
@@ -26,6 +28,12 @@ MarchSettings ChannelMarch(const Scene &scene, const Channel &ch) {
     ms.colormapHigh = ch.colormap.high;
     ms.clip = ch.clip;
     ms.fog = scene.fog;
+    if (scene.fluorender.enabled) {
+        ms.fogEye = scene.fluorender.fogEye;
+        ms.fogStart = scene.fluorender.fogStart;
+        ms.fogEnd = scene.fluorender.fogEnd;
+        ms.fluorenderGradient = scene.fluorender.gradientZStep;
+    }
     ms.surfaceDepth = ch.shadow.enabled;
     return ms;
 }
@@ -135,6 +143,54 @@ Image RenderGroup(const Scene &scene, const Group &g, VolumeProvider &volumes, c
     return result;
 }
 
+// FluoRender compatibility (core/scene.h, FluoRenderCompat): the pinned centre moves the
+// camera and starts the fog; the fog ramps over the first channel's clipped box.
+void ApplyFluoRenderView(Scene &scene, VolumeProvider &volumes, Camera *camera) {
+    FluoRenderCompat &fc = scene.fluorender;
+    const Channel *first = nullptr;
+    for (const Group &g : scene.layers)
+        for (const Channel &c : g.channels)
+            if (!first && g.visible && c.visible) first = &c;
+    if (!first) return;
+    const Volume &vol = volumes.Get(first->source, FrameOf(scene, *first));
+    // The displayed zoom (VRenderView::UpdateScaleFactor): scale_mode 1 and 2 divide by
+    // the 1:1 zoom 2·radius/(spacing.y·height), 2 also by spacing.x.
+    double shown = fc.scale;
+    double oneToOne = 2.0 * fc.radius / (vol.spacing.y * double(camera->height));
+    if (fc.scaleMode >= 1 && oneToOne > 0.0) shown /= oneToOne;
+    if (fc.scaleMode == 2) shown /= vol.spacing.x;
+    glm::dvec3 eye = fc.eye, pin(0.0);
+    // The pick's threshold is 0.8 × the alpha FluoRender reads back at the canvas centre,
+    // which was 0 in every reference render: the first voxel with any opacity is taken.
+    bool pinned = (fc.pin || (fc.autoPin && shown > 10.0)) &&
+                  FluoRenderPick(vol, first->tf, first->mode != RenderMode::Dvr, first->clip,
+                                 *camera, 0.0, &pin);
+    // FluoRender moves the object only when that moves it by more than ten voxels.
+    if (pinned && glm::length(pin - fc.origin) > 10.0 * vol.spacing.x) {
+        camera->position += pin - fc.origin;
+        eye += pin - fc.origin;
+    }
+    if (scene.fog <= 0.0f) return;
+    Box world = vol.WorldBounds();
+    glm::vec3 lo = glm::clamp(glm::min(first->clip.lo, first->clip.hi), 0.0f, 1.0f);
+    glm::vec3 hi = glm::clamp(glm::max(first->clip.lo, first->clip.hi), 0.0f, 1.0f);
+    float eyeDepth = camera->Depth(glm::vec3(eye));
+    float dMin = kInfinity, dMax = -kInfinity;
+    for (int c = 0; c < 8; ++c) {
+        glm::vec3 f((c & 1) ? hi.x : lo.x, (c & 2) ? hi.y : lo.y, (c & 4) ? hi.z : lo.z);
+        float d = camera->Depth(world.lo + f * world.Size()) - eyeDepth;
+        dMin = std::min(dMin, d), dMax = std::max(dMax, d);
+    }
+    // |z| of the two extremes: with the eye inside the box's depth range the range folds.
+    fc.fogEye = eyeDepth;
+    fc.fogStart = std::min(std::fabs(dMin), std::fabs(dMax));
+    fc.fogEnd = std::max(std::fabs(dMin), std::fabs(dMax));
+    if (pinned) {
+        float p = camera->Depth(glm::vec3(pin)) - eyeDepth;
+        if (p > fc.fogStart && p < fc.fogEnd) fc.fogStart = p;
+    }
+}
+
 }  // namespace
 
 const Mesh &VolumeProvider::GetMesh(const std::string &file) {
@@ -170,6 +226,7 @@ Image RenderScene(const Scene &sceneIn, VolumeProvider &volumes) {
     Scene scene = sceneIn;
     ApplyLinks(scene);
     Camera camera = SceneCameraFor(scene, SceneBounds(scene, volumes));
+    if (scene.fluorender.enabled) ApplyFluoRenderView(scene, volumes, &camera);
 
     // The meshes of the view, in world space, as one BVH: built once for this mesh set
     // and kept by the provider for the next frame (a movie's frames share it).

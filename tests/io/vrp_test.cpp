@@ -120,6 +120,23 @@ TEST(Vrp, DefaultProjectReadsEveryKeyWithoutWarnings) {
     EXPECT_NEAR(cam.eye.x, 25.830494, 1e-5);
     EXPECT_NEAR(cam.eye.y, 24.073318, 1e-5);
     EXPECT_LT(cam.eye.z, 0.0);
+
+    // FluoRender compatibility: its eye sits radius/tan(22.5°)/scale = 63.1437 in front of
+    // obj_center (−z in the world, obj_rot flips z), the rotation centre is obj_center, the
+    // gradient takes FluoRender's z step, and the pin is FluoRender's automatic one.
+    const FluoRenderCompat &fc = s.fluorender;
+    EXPECT_TRUE(fc.enabled);
+    EXPECT_TRUE(fc.gradientZStep);
+    EXPECT_NEAR(fc.eye.x, 25.830494, 1e-9);
+    EXPECT_NEAR(fc.eye.y, 24.073318, 1e-9);
+    EXPECT_NEAR(fc.eye.z, 4.845 - 35.3092 / std::tan(22.5 * M_PI / 180.0) / 1.35, 1e-9);
+    EXPECT_NEAR(fc.eye.z, 4.845 - 63.1437, 1e-4);
+    EXPECT_EQ(fc.origin, glm::dvec3(25.830494, 24.073318, 4.845));
+    EXPECT_FALSE(fc.pin);
+    EXPECT_TRUE(fc.autoPin);
+    EXPECT_EQ(fc.scaleMode, 1);
+    EXPECT_EQ(fc.scale, 1.35);
+    EXPECT_EQ(fc.radius, 35.3092);
 }
 
 TEST(Vrp, ChangedKeysOfEveryReferenceCaseReachTheScene) {
@@ -186,7 +203,27 @@ TEST(Vrp, ChangedKeysOfEveryReferenceCaseReachTheScene) {
         EXPECT_EQ(OnlyChannel(s).source.frame, 10);
         EXPECT_EQ(OnlyChannel(s).source.spacing, glm::dvec3(1.0, 1.0, 3.0));
         EXPECT_NEAR(s.camera.orthoHeight, 2.0 * 21.5697 / 2.5, 1e-9);
+        // pin_rot_center = 1: the pick happens at render time, the camera is as saved.
+        EXPECT_TRUE(s.fluorender.pin);
+        EXPECT_EQ(s.fluorender.origin, glm::dvec3(15.5, 15.0, 24.0));
+        EXPECT_NEAR(s.camera.eye.x, 15.5, 1e-9);
+        EXPECT_NEAR(s.camera.eye.y, 15.0, 1e-9);
     }
+}
+
+TEST(Vrp, FreeViewDoesNotPin) {
+    Scene s = ParseProject(MiniProject("v.tif", "", "free=1\npin_rot_center=1\n"), "p.vrp", "",
+                           nullptr, false);
+    EXPECT_TRUE(s.fluorender.enabled);
+    EXPECT_FALSE(s.fluorender.pin);
+    EXPECT_FALSE(s.fluorender.autoPin);
+    // obj_trans moves the rotation centre: origin = obj_center − Mᵀ·obj_trans, with M
+    // flipping y and z (obj_rot 0 180 180).
+    Scene t =
+        ParseProject(MiniProject("v.tif", "", "obj_trans=1 2 3\n"), "p.vrp", "", nullptr, false);
+    EXPECT_NEAR(t.fluorender.origin.x, 4.0, 1e-12);
+    EXPECT_NEAR(t.fluorender.origin.y, 7.0, 1e-12);
+    EXPECT_NEAR(t.fluorender.origin.z, 8.0, 1e-12);
 }
 
 TEST(Vrp, MissingDataFileIsAnErrorNamingIt) {
