@@ -1,8 +1,11 @@
 // Benchmarks of the image-space module on RGBA float frames of 1024² and 2048².
 // The synthetic frame is what a march of a confocal stack hands over: opaque-ish domes
 // (cells) of smooth depth over an empty background (alpha 0, depth +∞), so the shadow
-// filter meets both dense edge regions (dome slopes) and empty ones.
-//   fluoray: build-img2/imagespace_bench --benchmark_min_time=0.5
+// filter meets both dense edge regions (dome slopes) and empty ones. The *Rendered rows
+// use real renders of the bench volume instead (see BM_StackRendered): their rough
+// surface depth makes the shadow 3–4× as costly as on the domes.
+//   taskset -c 1 build-img2/imagespace_bench --benchmark_min_time=0.5   (one thread)
+//   build-img2/imagespace_bench --benchmark_min_time=0.5                (both threads)
 #include <benchmark/benchmark.h>
 
 #include <cmath>
