@@ -27,12 +27,11 @@ namespace {
 // TIFF-based files: plain and ImageJ stacks today.
 Dataset ReadTiffDataset(const std::string &path, const ReadOptions &options) {
     // OME-XML in page 0's description → OME-TIFF; a CZ_LSMINFO tag (34412) → LSM.
-    {
-        TiffFile file(path);
-        if (IsOmeTiff(file)) return ReadOmeTiff(path, options);
-        if (IsLsm(file)) return ReadLsm(path, options);
-    }
-    return ReadTiffStack(path, options);
+    // A plain stack is read from the file opened here: its directories are walked once.
+    TiffFile file(path);
+    if (IsOmeTiff(file)) return ReadOmeTiff(path, options);
+    if (IsLsm(file)) return ReadLsm(path, options);
+    return ReadTiffStack(file, options);
 }
 
 struct FormatReader {

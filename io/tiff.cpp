@@ -491,6 +491,10 @@ void TiffFile::Open() {
     Impl &m = *impl_;
     fileSize_ = m.size;
     m.caching = true;
+    // The directories are small pieces all over the file: without this every miss also
+    // reads 64 KiB ahead (128 MiB for a 2048-page 1 GiB stack); the walk asks for the
+    // pages it needs itself (WalkIfds).
+    if (m.fd >= 0) ::posix_fadvise(m.fd, 0, 0, POSIX_FADV_RANDOM);
     m.WalkIfds();
 
     TIFFOpenOptions *opts = TIFFOpenOptionsAlloc();
@@ -507,6 +511,7 @@ void TiffFile::Open() {
     for (int i = 0; i < int(m.ifdOffsets.size()); ++i) m.pages.push_back(m.ReadInfo(i));
     m.caching = false;
     m.block = std::vector<uint8_t>();
+    if (m.fd >= 0) ::posix_fadvise(m.fd, 0, 0, POSIX_FADV_NORMAL);
 }
 
 int TiffFile::PageCount() const {
