@@ -141,6 +141,36 @@ FLUORAY_CLONES void LevelRowChunks(float *l, const float *v, const int *base, co
     }
 }
 
+// The row loop's data movement, cloned so AVX2/AVX-512 do the (de-)interleaving with
+// wide permutes (the SSE2 code was a third of the tone map's time).
+// Level rows: v_ch[j] = Mix(r0[3j + ch], r1[3j + ch], f), SampleLevel's vertical half.
+FLUORAY_CLONES void VerticalMix(float *v0, float *v1, float *v2, const float *r0, const float *r1,
+                                int n, float f) {
+    for (int j = 0; j < n; ++j) {
+        v0[j] = Mix(r0[size_t(j) * 3 + 0], r1[size_t(j) * 3 + 0], f);
+        v1[j] = Mix(r0[size_t(j) * 3 + 1], r1[size_t(j) * 3 + 1], f);
+        v2[j] = Mix(r0[size_t(j) * 3 + 2], r1[size_t(j) * 3 + 2], f);
+    }
+}
+FLUORAY_CLONES void Deinterleave4(float *c0, float *c1, float *c2, float *c3, const float *s,
+                                  int n) {
+    for (int x = 0; x < n; ++x) {
+        c0[x] = s[size_t(x) * 4 + 0];
+        c1[x] = s[size_t(x) * 4 + 1];
+        c2[x] = s[size_t(x) * 4 + 2];
+        c3[x] = s[size_t(x) * 4 + 3];
+    }
+}
+FLUORAY_CLONES void Interleave4(float *d, const float *c0, const float *c1, const float *c2,
+                                const float *c3, int n) {
+    for (int x = 0; x < n; ++x) {
+        d[size_t(x) * 4 + 0] = c0[x];
+        d[size_t(x) * 4 + 1] = c1[x];
+        d[size_t(x) * 4 + 2] = c2[x];
+        d[size_t(x) * 4 + 3] = c3[x];
+    }
+}
+
 bool AnyEqualization(const ToneParams &p) {
     return p.equalize.r != 0.0f || p.equalize.g != 0.0f || p.equalize.b != 0.0f;
 }
@@ -298,11 +328,7 @@ bool ToneMap(Image &dst, const Image &src, const ToneParams &params, ROI roi,
             // kChunk zeros past the end: a chunk's load may reach past the last sample.
             for (int ch = 0; ch < 3; ++ch) rows[k][ch].resize(size_t(lw) + kChunk);
             float *v0 = rows[k][0].data(), *v1 = rows[k][1].data(), *v2 = rows[k][2].data();
-            for (int j = 0; j < lw; ++j) {
-                v0[j] = Mix(r0[size_t(j) * 3 + 0], r1[size_t(j) * 3 + 0], ty.f);
-                v1[j] = Mix(r0[size_t(j) * 3 + 1], r1[size_t(j) * 3 + 1], ty.f);
-                v2[j] = Mix(r0[size_t(j) * 3 + 2], r1[size_t(j) * 3 + 2], ty.f);
-            }
+            VerticalMix(v0, v1, v2, r0, r1, lw, ty.f);
             for (float *v : {v0, v1, v2}) std::fill(v + lw, v + lw + kChunk, 0.0f);
         }
         const float *s = &src.rgba[src.Index(r.x0, y) * 4];
@@ -311,12 +337,7 @@ bool ToneMap(Image &dst, const Image &src, const ToneParams &params, ROI roi,
         // read before anything is written, so dst may be src).
         for (int ch = 0; ch < 4; ++ch) in[ch].resize(size_t(padded));
         for (int ch = 0; ch < 3; ++ch) out[ch].resize(size_t(padded));
-        for (int x = 0; x < n; ++x) {
-            in[0][size_t(x)] = s[size_t(x) * 4 + 0];
-            in[1][size_t(x)] = s[size_t(x) * 4 + 1];
-            in[2][size_t(x)] = s[size_t(x) * 4 + 2];
-            in[3][size_t(x)] = s[size_t(x) * 4 + 3];
-        }
+        Deinterleave4(in[0].data(), in[1].data(), in[2].data(), in[3].data(), s, n);
         for (int ch = 0; ch < 3; ++ch) {
             const float gamma = params.gamma[ch], hh = params.equalize[ch];
             if (equalize)
@@ -337,12 +358,7 @@ bool ToneMap(Image &dst, const Image &src, const ToneParams &params, ROI roi,
                         *l3 = lv[3].data(), *l4 = lv[4].data();
             ToneRow(out[ch].data(), c, l0, l1, l2, l3, l4, n, b, hh);
         }
-        for (int x = 0; x < n; ++x) {
-            d[size_t(x) * 4 + 0] = out[0][size_t(x)];
-            d[size_t(x) * 4 + 1] = out[1][size_t(x)];
-            d[size_t(x) * 4 + 2] = out[2][size_t(x)];
-            d[size_t(x) * 4 + 3] = in[3][size_t(x)];
-        }
+        Interleave4(d, out[0].data(), out[1].data(), out[2].data(), in[3].data(), n);
         if (&dst != &src)
             std::memcpy(&dst.depth[dst.Index(r.x0, y)], &src.depth[src.Index(r.x0, y)],
                         sizeof(float) * size_t(n));
