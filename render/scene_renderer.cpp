@@ -1,5 +1,6 @@
 #include "render/scene_renderer.h"
 
+#include <algorithm>
 #include <memory>
 
 #include "core/error.h"
@@ -33,6 +34,13 @@ MarchSettings ChannelMarch(const Scene &scene, const Channel &ch) {
         ms.fogStart = scene.fluorender.fogStart;
         ms.fogEnd = scene.fluorender.fogEnd;
         ms.fluorenderGradient = scene.fluorender.gradientZStep;
+        // A pixel centre on a clip face (an axis-aligned view framed so that a face
+        // projects onto a column of centres, clip_z) is a tie: the spec's box keeps the
+        // ray lying in the face, FluoRender's rounding left both such columns unlit. An
+        // inset of 1e-5 of the extent makes ties fall outside and moves nothing else.
+        glm::vec3 lo = glm::min(ch.clip.lo, ch.clip.hi), hi = glm::max(ch.clip.lo, ch.clip.hi);
+        ms.clip.lo = lo + 1e-5f;
+        ms.clip.hi = glm::max(hi - 1e-5f, ms.clip.lo);
     }
     ms.surfaceDepth = ch.shadow.enabled;
     return ms;
@@ -67,6 +75,8 @@ Image ChannelOverlays(const Scene &scene, const Channel &ch, const Volume &volum
         ShadowParams sp;
         sp.darkness = ch.shadow.intensity;
         sp.zoom = float(scene.camera.settings.zoom);
+        // FluoRender's shadow filter takes max(scale, 1) as its zoom (DrawOLShadows).
+        if (scene.fluorender.enabled) sp.zoom = float(std::max(scene.fluorender.scale, 1.0));
         ChannelImage withImg = marched;
         withImg.image = img;
         img = ShadowOverlay(withImg, sp);

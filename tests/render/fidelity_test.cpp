@@ -69,9 +69,9 @@ const Floor kFloors[] = {
     {"dvr_default", 0.997, 0.040},    {"dvr_default_z4", 0.997, 0.020},
     {"dvr_tf_a_z4", 0.995, 0.029},    {"mip_default_z4", 0.997, 0.030},
     {"dvr_shading_z4", 0.997, 0.041}, {"tone_equalize_vol_z4", 0.995, 0.087},
-    {"dna_composite", 0.996, 0.034},  {"shadow_noswap", 0.938, 1.162},
+    {"dna_composite", 0.996, 0.034},  {"shadow_noswap", 0.953, 0.918},
     {"dvr_rot_y_045", 0.997, 0.033},  {"time_t10", 0.992, 0.046},
-    {"clip_z", 0.990, 0.113},         {"fog", 0.997, 0.043},
+    {"clip_z", 0.996, 0.055},         {"fog", 0.997, 0.043},
 };
 
 class Fidelity : public testing::TestWithParam<Floor> {};
