@@ -36,6 +36,12 @@ if(FLUORAY_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # One Highway target, the baseline one, instead of one per instruction set: the
+  # sanitized build compiles a quarter of the vector kernels (packet_march.cpp alone took
+  # over 5 CPU minutes with all targets at -O1 + ASan), and the baseline's emulated
+  # gathers are plain loads that ASan checks. The Release suite tests the target the
+  # machine dispatches to.
+  add_compile_definitions(HWY_COMPILE_ONLY_STATIC=1)
 endif()
 
 find_package(glm REQUIRED)

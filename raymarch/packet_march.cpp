@@ -206,12 +206,12 @@ struct Packet {
           // t is monotone in v (MarchLanes, step 3) without a soft ramp or boundary term.
           monotone(tf.w == 0.0f && tf.boundary == 0.0f && tf.offset > 0.0f && tf.e > 0.0f &&
                    tf.p > 0.0f && tf.k > 0.0f),
+          withHits(frame.surfaces != nullptr),
           fetch{static_cast<decltype(Fetch<T>::base)>(frame.view.data),
                 int32_t(frame.view.bytes) - 4},
           half(hn::Set(DF(), 0.5f)),
           one(hn::Set(DF(), 1.0f)),
           inf(hn::Set(DF(), std::numeric_limits<float>::infinity())),
-          withHits(frame.surfaces != nullptr),
           margin(hn::Set(DF(), kPowMonotoneMargin)) {
         const DF df;
         const DI di;
