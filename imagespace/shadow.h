@@ -81,10 +81,12 @@ bool ShadowLiteral(std::vector<float> &shade, const ChannelImage &src, const Sha
 // The same result, cheaper: each pixel counts the sources (q > 0) in its window from
 // per-column prefix counts. With few sources (≤ 48) it visits only those, in the literal's
 // order, summing in double like the literal (bit-identical Σ). With many, 16 neighbouring
-// pixels walk the taps together (16 SIMD lanes: one AVX-512 register, two AVX2 or four
-// SSE2 ones, picked at load time), nearest first, in chunks of 64 taps
-// summed in float and added to a double total, stopping once all 16 have Σ ≥ 1 (every
-// term is ≥ 0, so the clamped Σ is then exact). A float sum of 64 non-negative terms is
+// pixels walk the 256 nearest taps together (16 SIMD lanes: one AVX-512 register, two
+// AVX2 or four SSE2 ones, picked at load time) in chunks of 64 taps summed in float and
+// added to a double total, stopping once all 16 have Σ ≥ 1 (every term is ≥ 0, so the
+// clamped Σ is then exact). If more than 4 are still below 1 the group walks the rest
+// the same way; otherwise those pixels finish alone, row by row over the window, each
+// stopping as soon as its own Σ reaches 1. A float sum of ≤ 64 non-negative terms is
 // within 63·2^−24 ≈ 3.8e-6 of exact relative to the sum, so the shade is within
 // 3.8e-6·darkness of ShadowLiteral's: under the 1e-5 the tests require. Deterministic for
 // any thread count (each pixel's work and order depend only on the data).
