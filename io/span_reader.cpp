@@ -80,6 +80,9 @@ struct Worker {
     std::vector<uint32_t> lo, hi;                  // per volume
     std::vector<std::pair<size_t, uint64_t>> cut;  // (volume, byte) splitting a sample
     uint8_t *bounce = nullptr;
+    Worker() = default;
+    Worker(const Worker &) = delete;
+    Worker &operator=(const Worker &) = delete;
     ~Worker() { std::free(bounce); }
 };
 
