@@ -1,8 +1,9 @@
 // Depth mode with N channels (spec section 6): one march that samples every channel at
 // shared positions, against N separate single-channel marches of the reference
-// integrator. Its cost should grow close to linearly in N: one ray setup and one walk,
-// N samples per step. 256×256×64 u16 phantom channels, 512×512 image, 2 threads; the
-// real-time column is the time per frame.
+// integrator; each with the reference integrator and with the fast path (packets). Its
+// cost should grow close to linearly in N: one ray setup and one walk, N samples per step.
+// 256×256×64 u16 phantom channels, 512×512 image, 2 threads; the real-time column is the time per
+// frame.
 #include <benchmark/benchmark.h>
 
 #include "core/parallel.h"
@@ -38,7 +39,7 @@ Camera BenchCamera() {
     return OrbitCamera(Channels()[0].WorldBounds(), cs, 512, 512);
 }
 
-void DepthGroup(benchmark::State &state) {
+void DepthGroup(benchmark::State &state, bool reference) {
     const int n = int(state.range(0));
     SetThreadCount(2);
     std::vector<DepthGroupChannel> group;
@@ -46,7 +47,7 @@ void DepthGroup(benchmark::State &state) {
         DepthGroupChannel ch;
         ch.volume = &Channels()[c];
         ch.tf.color = glm::vec3(c == 0, c == 1, c >= 2);
-        ch.settings.reference = true;
+        ch.settings.reference = reference;
         group.push_back(ch);
     }
     Camera cam = BenchCamera();
@@ -54,12 +55,12 @@ void DepthGroup(benchmark::State &state) {
     state.counters["channels"] = n;
 }
 
-void SeparateMarches(benchmark::State &state) {
+void SeparateMarches(benchmark::State &state, bool reference) {
     const int n = int(state.range(0));
     SetThreadCount(2);
     Camera cam = BenchCamera();
     MarchSettings ms;
-    ms.reference = true;
+    ms.reference = reference;
     for (auto _ : state)
         for (int c = 0; c < n; ++c)
             benchmark::DoNotOptimize(RenderChannel(Channels()[c], TransferFunction{}, ms, cam));
@@ -68,7 +69,30 @@ void SeparateMarches(benchmark::State &state) {
 
 }  // namespace
 
-BENCHMARK(DepthGroup)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(SeparateMarches)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime();
+// Rows: the reference integrator, and the fast path (packets: raymarch/packet_march.h).
+BENCHMARK_CAPTURE(DepthGroup, reference, true)
+    ->Arg(1)
+    ->Arg(2)
+    ->Arg(4)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(SeparateMarches, reference, true)
+    ->Arg(1)
+    ->Arg(2)
+    ->Arg(4)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(DepthGroup, fast, false)
+    ->Arg(1)
+    ->Arg(2)
+    ->Arg(4)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(SeparateMarches, fast, false)
+    ->Arg(1)
+    ->Arg(2)
+    ->Arg(4)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 BENCHMARK_MAIN();

@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "core/parallel.h"
+#include "raymarch/packet_march.h"
 #include "raymarch/render.h"
 
 namespace fluoray {
@@ -190,13 +191,17 @@ ChannelImage RenderDepthGroup(const std::vector<DepthGroupChannel> &channels, co
                               const SurfaceLayer &surfaces) {
     std::vector<MarchContext> ctx = CommitDepthGroup(channels, camera);
     const bool mip = ctx[0].settings.mode != RenderMode::Dvr;
-    ChannelImage out(camera.width, camera.height, mip);
     bool surface = false;
     for (const MarchContext &c : ctx) surface = surface || c.settings.surfaceDepth;
-    if (surface) {
+    if (surface)
         for (MarchContext &c : ctx) c.settings.surfaceDepth = true;
-        out.surfaceDepth.assign(out.image.PixelCount(), kInfinity);
+    // DVR groups the packet marcher takes (raymarch/packet_march.h): the same image.
+    if (!ctx[0].settings.reference) {
+        ChannelImage fast = RenderDepthGroupPacket(ctx, surfaces);
+        if (fast.image.width > 0) return fast;
     }
+    ChannelImage out(camera.width, camera.height, mip);
+    if (surface) out.surfaceDepth.assign(out.image.PixelCount(), kInfinity);
     out.depthNear = ctx[0].depthNear;
     out.depthFar = ctx[0].depthFar;
     out.orthographic = camera.projection == Projection::Orthographic;

@@ -15,10 +15,12 @@
 #include <cstdint>
 #include <limits>
 
+#include "raymarch/depth_group.h"
 #include "raymarch/empty_space.h"
 #include "raymarch/mip_attribute.h"
 #include "raymarch/packet_march.h"
 #include "raymarch/ray_setup.h"
+#include "raymarch/render.h"
 #include "raymarch/sampler.h"
 #include "raymarch/simd_pow-inl.h"
 #include "raymarch/surface_hits.h"
@@ -72,13 +74,16 @@ struct Constants {
     VF earlyTermination, tBoundMax;
 };
 
-Constants MakeConstants(const PacketFrame &f) {
+// Channel ch's constants (depth groups: ch > 0 from groupMarch/groupView).
+Constants MakeConstants(const PacketFrame &f, int ch) {
     const DF df;
     const DI di;
-    const TransferFunctionConstants &tf = f.march->tf;
-    const glm::ivec3 n = f.view.size;
+    const MarchContext &march = ch == 0 ? *f.march : *f.groupMarch[ch];
+    const VoxelView &view = ch == 0 ? f.view : f.groupView[ch];
+    const TransferFunctionConstants &tf = march.tf;
+    const glm::ivec3 n = view.size;
     Constants c;
-    c.scale = hn::Set(df, f.view.normScale), c.bias = hn::Set(df, f.view.normBias);
+    c.scale = hn::Set(df, view.normScale), c.bias = hn::Set(df, view.normBias);
     c.s = hn::Set(df, tf.s), c.lo = hn::Set(df, tf.lo), c.hi = hn::Set(df, tf.hi);
     c.w = hn::Set(df, tf.w), c.loW = hn::Set(df, tf.lo - tf.w), c.hiW = hn::Set(df, tf.hi + tf.w);
     c.offset = hn::Set(df, tf.offset), c.tMin = hn::Set(df, tf.tMin), c.tMax = hn::Set(df, tf.tMax);
@@ -181,8 +186,9 @@ HWY_INLINE VI JumpVec(const LaneState &s, const Constants &c, VI j, VI n, VI cx,
 template <typename T, bool kDvr>
 struct Packet {
     const PacketFrame &f;
-    const Constants &c;
+    const Constants &c;  // channel 0's (and the grid's)
     const TransferFunctionConstants &tf;
+    const Constants *cs;  // per channel (depth groups; cs[0] is c)
     LaneState &s;
     const bool counting, linear, wantSurface, monotone, withHits;
     const Fetch<T> fetch;
@@ -195,10 +201,11 @@ struct Packet {
     VF c0, c1, c2, c3, depth, surface, best, bestV, bestT, bx, by, bz, vBest, tHit;
     uint64_t steps = 0, laneSteps = 0, taken = 0;
 
-    Packet(const PacketFrame &frame, const Constants &constants, LaneState &state, bool count)
+    Packet(const PacketFrame &frame, const Constants *constants, LaneState &state, bool count)
         : f(frame),
-          c(constants),
+          c(constants[0]),
           tf(frame.march->tf),
+          cs(constants),
           s(state),
           counting(count),
           linear(frame.view.interpolation == Interpolation::Linear),
@@ -282,6 +289,33 @@ struct Packet {
         running = hn::AndNot(hn::Ne(hn::Load(di, stop), hn::Zero(di)), running);
     }
 
+    // DVR: one channel's sample value x composited onto the lanes in `live` (the
+    // reference's loop body: thresholds, curve, colour, surface depth, "over", depth).
+    HWY_INLINE void CompositeDvr(const Constants &cc, const TransferFunctionConstants &tfc, VF x,
+                                 VF t, VF here, MF live) {
+        const DF df;
+        VF v;
+        const MF pass = hn::And(ThresholdVec(tfc, cc, x, &v), live);
+        if (hn::AllFalse(df, pass)) return;  // every sample rejected
+        (void)t;
+        const VF tt = CurveVec(tfc, cc, v);
+        VF r, g, b, a;
+        ColorVec(tfc, cc, tt, &r, &g, &b, &a);
+        if (wantSurface) {
+            MF first = hn::And(hn::And(pass, hn::Eq(surface, inf)),
+                               hn::Ge(hn::Mul(hn::Mul(tt, tt), cc.alpha), hn::Set(df, 0.05f)));
+            surface = hn::IfThenElse(first, here, surface);
+        }
+        // Front-to-back "over" on premultiplied colour.
+        const VF transmit = hn::Sub(one, c3);
+        c0 = hn::IfThenElse(pass, hn::Add(c0, hn::Mul(transmit, r)), c0);
+        c1 = hn::IfThenElse(pass, hn::Add(c1, hn::Mul(transmit, g)), c1);
+        c2 = hn::IfThenElse(pass, hn::Add(c2, hn::Mul(transmit, b)), c2);
+        c3 = hn::IfThenElse(pass, hn::Add(c3, hn::Mul(transmit, a)), c3);
+        const MF passes = hn::And(pass, hn::And(hn::Eq(depth, inf), hn::Gt(c3, half)));
+        depth = hn::IfThenElse(passes, here, depth);
+    }
+
     // One sample (or jump) of every running lane.
     HWY_INLINE void Step() {
         const DF df;
@@ -349,7 +383,27 @@ struct Packet {
                 }
             }
         }
-        if (!hn::AllFalse(di, live)) {
+        if constexpr (kDvr) {
+            if (!hn::AllFalse(di, live)) {
+                if (counting) taken += hn::CountTrue(di, live);
+                const VF here = hn::Add(depth0, hn::Mul(t, depthPerT));
+                const MF liveF = hn::RebindMask(df, live);
+                CompositeDvr(c, tf, x, t, here, liveF);
+                // Depth groups: the other channels at the same position, in list order.
+                for (int ch = 1; ch < f.channels; ++ch) {
+                    const Fetch<T> more{static_cast<decltype(Fetch<T>::base)>(f.groupView[ch].data),
+                                        int32_t(f.groupView[ch].bytes) - 4};
+                    const VF raw =
+                        linear ? SampleLinearVec(more, qx, qy, qz, ix, iy, iz, c.strideY, c.strideZ)
+                               : SampleNearestVec(more, px, py, pz, c.nearMaxX, c.nearMaxY,
+                                                  c.nearMaxZ, c.strideY, c.strideZ);
+                    CompositeDvr(cs[ch], f.groupMarch[ch]->tf,
+                                 hn::Add(hn::Mul(raw, cs[ch].scale), cs[ch].bias), t, here, liveF);
+                }
+                // (After every channel of the step, as the depth group's reference.)
+                ended = hn::RebindMask(di, hn::And(liveF, hn::Ge(c3, c.earlyTermination)));
+            }
+        } else if (!hn::AllFalse(di, live)) {
             if (counting) taken += hn::CountTrue(di, live);
             VF v;
             const MF pass = hn::And(ThresholdVec(tf, c, x, &v), hn::RebindMask(df, live));
@@ -358,49 +412,31 @@ struct Packet {
                 VF r, g, b, a;
                 ColorVec(tf, c, tt, &r, &g, &b, &a);
                 const VF here = hn::Add(depth0, hn::Mul(t, depthPerT));
-                if constexpr (kDvr) {
-                    if (wantSurface) {
-                        MF first =
-                            hn::And(hn::And(pass, hn::Eq(surface, inf)),
-                                    hn::Ge(hn::Mul(hn::Mul(tt, tt), c.alpha), hn::Set(df, 0.05f)));
-                        surface = hn::IfThenElse(first, here, surface);
-                    }
-                    // Front-to-back "over" on premultiplied colour.
-                    const VF transmit = hn::Sub(one, c3);
-                    c0 = hn::IfThenElse(pass, hn::Add(c0, hn::Mul(transmit, r)), c0);
-                    c1 = hn::IfThenElse(pass, hn::Add(c1, hn::Mul(transmit, g)), c1);
-                    c2 = hn::IfThenElse(pass, hn::Add(c2, hn::Mul(transmit, b)), c2);
-                    c3 = hn::IfThenElse(pass, hn::Add(c3, hn::Mul(transmit, a)), c3);
-                    const MF passes = hn::And(pass, hn::And(hn::Eq(depth, inf), hn::Gt(c3, half)));
-                    depth = hn::IfThenElse(passes, here, depth);
-                    ended = hn::RebindMask(di, hn::And(pass, hn::Ge(c3, c.earlyTermination)));
-                } else {
-                    c0 = hn::IfThenElse(pass, hn::Max(c0, r), c0);
-                    c1 = hn::IfThenElse(pass, hn::Max(c1, g), c1);
-                    c2 = hn::IfThenElse(pass, hn::Max(c2, b), c2);
-                    c3 = hn::IfThenElse(pass, hn::Max(c3, a), c3);
-                    if (wantSurface) {
-                        MF first =
-                            hn::And(hn::And(pass, pending),
-                                    hn::Ge(hn::Mul(hn::Mul(tt, tt), c.alpha), hn::Set(df, 0.05f)));
-                        surface = hn::IfThenElse(first, here, surface);
-                        pending = hn::Eq(surface, inf);
-                    }
-                    // The brightest sample (first one on ties) carries depth and the attribute.
-                    const MF better = hn::And(pass, hn::Gt(tt, best));
-                    best = hn::IfThenElse(better, tt, best);
-                    bestV = hn::IfThenElse(better, v, bestV);
-                    vBest = hn::IfThenElse(better, v, vBest);
-                    bestT = hn::IfThenElse(better, t, bestT);
-                    bx = hn::IfThenElse(better, px, bx);
-                    by = hn::IfThenElse(better, py, by);
-                    bz = hn::IfThenElse(better, pz, bz);
-                    // No later sample can beat the bound of the whole volume.
-                    const MF done =
-                        hn::And(hn::And(hn::Gt(best, hn::Zero(df)), hn::Ge(best, c.tBoundMax)),
-                                hn::Not(pending));
-                    ended = hn::RebindMask(di, hn::And(done, hn::RebindMask(df, live)));
+                c0 = hn::IfThenElse(pass, hn::Max(c0, r), c0);
+                c1 = hn::IfThenElse(pass, hn::Max(c1, g), c1);
+                c2 = hn::IfThenElse(pass, hn::Max(c2, b), c2);
+                c3 = hn::IfThenElse(pass, hn::Max(c3, a), c3);
+                if (wantSurface) {
+                    MF first =
+                        hn::And(hn::And(pass, pending),
+                                hn::Ge(hn::Mul(hn::Mul(tt, tt), c.alpha), hn::Set(df, 0.05f)));
+                    surface = hn::IfThenElse(first, here, surface);
+                    pending = hn::Eq(surface, inf);
                 }
+                // The brightest sample (first one on ties) carries depth and the attribute.
+                const MF better = hn::And(pass, hn::Gt(tt, best));
+                best = hn::IfThenElse(better, tt, best);
+                bestV = hn::IfThenElse(better, v, bestV);
+                vBest = hn::IfThenElse(better, v, vBest);
+                bestT = hn::IfThenElse(better, t, bestT);
+                bx = hn::IfThenElse(better, px, bx);
+                by = hn::IfThenElse(better, py, by);
+                bz = hn::IfThenElse(better, pz, bz);
+                // No later sample can beat the bound of the whole volume.
+                const MF done =
+                    hn::And(hn::And(hn::Gt(best, hn::Zero(df)), hn::Ge(best, c.tBoundMax)),
+                            hn::Not(pending));
+                ended = hn::RebindMask(di, hn::And(done, hn::RebindMask(df, live)));
             }
         }
 
@@ -417,7 +453,7 @@ struct Packet {
 // Steps the packets of `states` together (their loads overlap: one packet's gathers
 // proceed while the other's wait) until one of them has at most keep[i] rays running.
 template <typename T, bool kDvr, size_t kPackets>
-void MarchLanes(const PacketFrame &f, const Constants &c, LaneState *states, const size_t *keep,
+void MarchLanes(const PacketFrame &f, const Constants *c, LaneState *states, const size_t *keep,
                 PacketStats *stats) {
     if constexpr (kPackets == 1) {
         Packet<T, kDvr> a(f, c, states[0], stats != nullptr);
@@ -497,7 +533,10 @@ void Refill(const PacketFrame &f, const TilePixels &tp, const std::vector<Surfac
         const SurfaceHits *hits = tileHits ? &(*tileHits)[size_t(q)] : nullptr;
         if (!r.hit) {
             // (Only the surfaces, if any: IntegrateRay does just that for a miss.)
-            WritePixel(out, x, y, hits ? IntegrateRay(ray, ctx, hits) : PixelResult{});
+            if (f.channels > 1)
+                WritePixel(out, x, y, IntegrateRayDepthGroup(ray, *f.group, hits));
+            else
+                WritePixel(out, x, y, hits ? IntegrateRay(ray, ctx, hits) : PixelResult{});
             continue;
         }
         s.pixel[l] = q;
@@ -540,7 +579,8 @@ void Refill(const PacketFrame &f, const TilePixels &tp, const std::vector<Surfac
 template <typename T, bool kDvr>
 void MarchTileTyped(const PacketFrame &f, ROI tile, ChannelImage *out, PacketStats *stats) {
     const size_t N = hn::Lanes(DF());
-    const Constants c = MakeConstants(f);
+    Constants c[kMaxPacketChannels];
+    for (int ch = 0; ch < f.channels; ++ch) c[ch] = MakeConstants(f, ch);
     const TilePixels tp{tile, tile.x1 - tile.x0};
     // Two packets in flight, so that the gathers of one overlap the work of the other.
     LaneState s[2];
@@ -628,6 +668,65 @@ bool PacketMarchSupports(const MarchContext &ctx, const VoxelView &view, bool su
 
 void RenderTilePacket(const PacketFrame &frame, ROI tile, ChannelImage *out, PacketStats *stats) {
     HWY_DYNAMIC_DISPATCH(MarchTile)(frame, tile, out, stats);
+}
+
+ChannelImage RenderDepthGroupPacket(const std::vector<MarchContext> &contexts,
+                                    const SurfaceLayer &surfaces) {
+    const int n = int(contexts.size());
+    if (n < 1 || n > kMaxPacketChannels) return ChannelImage{};
+    const MarchContext &c0 = contexts[0];
+    const bool meshes = surfaces.Active();
+    std::vector<VoxelView> views(contexts.size());
+    for (int ch = 0; ch < n; ++ch) {
+        const MarchContext &ctx = contexts[size_t(ch)];
+        const Volume &v = *ctx.volume;
+        VoxelView &view = views[size_t(ch)];
+        view.data = v.bytes.data(), view.type = v.type, view.size = v.size;
+        view.bytes = v.bytes.size();
+        view.normScale = ctx.tf.normScale, view.normBias = ctx.tf.normBias;
+        view.interpolation = ctx.settings.interpolation;
+        if (v.VoxelCount() == 0 || ctx.settings.mode != RenderMode::Dvr ||
+            v.type != c0.volume->type || v.size != c0.volume->size ||
+            !PacketMarchSupports(ctx, view, meshes))
+            return ChannelImage{};
+    }
+    // The group's empty space: a cell is empty where every channel rejects every sample.
+    std::vector<float> live;
+    for (int ch = 0; ch < n; ++ch) {
+        const MacrocellGrid grid = BuildMacrocellGrid(*contexts[size_t(ch)].volume);
+        std::vector<float> vMax = ClassifyMacrocells(grid, contexts[size_t(ch)].tf);
+        if (live.empty()) live.assign(vMax.size(), -kInfinity);
+        for (size_t i = 0; i < vMax.size(); ++i)
+            live[i] = std::max(live[i], vMax[i] == -kInfinity ? -kInfinity : 0.0f);
+    }
+    MacrocellGrid shape;
+    shape.volumeSize = c0.volume->size;
+    shape.cells = {MacrocellCount(shape.volumeSize.x), MacrocellCount(shape.volumeSize.y),
+                   MacrocellCount(shape.volumeSize.z)};
+    const std::vector<uint8_t> empty8 = EmptyDistance(shape, live);
+    const std::vector<int32_t> empty(empty8.begin(), empty8.end());
+
+    PacketFrame frame;
+    frame.march = &c0;
+    frame.view = views[0];
+    frame.cells = shape.cells;
+    frame.emptyDistance = empty.data();
+    frame.surfaces = meshes ? &surfaces : nullptr;
+    frame.channels = n;
+    frame.group = &contexts;
+    for (int ch = 1; ch < n; ++ch) {
+        frame.groupMarch[ch] = &contexts[size_t(ch)];
+        frame.groupView[ch] = views[size_t(ch)];
+    }
+    const Camera &camera = c0.camera;
+    ChannelImage out(camera.width, camera.height, false);
+    if (c0.settings.surfaceDepth) out.surfaceDepth.assign(out.image.PixelCount(), kInfinity);
+    out.depthNear = c0.depthNear;
+    out.depthFar = c0.depthFar;
+    out.orthographic = camera.projection == Projection::Orthographic;
+    ParallelForTiles(camera.width, camera.height, kTileSize,
+                     [&](ROI tile) { RenderTilePacket(frame, tile, &out, nullptr); });
+    return out;
 }
 
 void PowSimdForTest(const float *x, float e, float *out, size_t n) {

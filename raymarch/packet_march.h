@@ -21,6 +21,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include "core/image.h"
 #include "core/parallel.h"
@@ -30,7 +31,9 @@
 
 namespace fluoray {
 
-// What the packet marcher reads, set up once per channel and frame.
+constexpr int kMaxPacketChannels = 8;  // channels of a depth group the packets take
+
+// What the packet marcher reads, set up once per channel (or depth group) and frame.
 struct PacketFrame {
     const MarchContext *march = nullptr;
     VoxelView view;
@@ -42,6 +45,14 @@ struct PacketFrame {
     float tBoundMax = kInfinity;
     // Mesh surfaces composited into the integral (DVR only), or null.
     const SurfaceLayer *surfaces = nullptr;
+    // A depth group (raymarch/depth_group.h; DVR only): channels 1 … channels − 1, sampled
+    // at channel 0's positions (march, view above) and composited after it in list order
+    // at each step. Same grid and voxel type as channel 0; emptyDistance is then that of
+    // the group (a cell is empty only where every channel's is).
+    int channels = 1;
+    const std::vector<MarchContext> *group = nullptr;  // all of them, channel 0 first
+    const MarchContext *groupMarch[kMaxPacketChannels] = {};
+    VoxelView groupView[kMaxPacketChannels];
 };
 
 // What the packet marcher did (summed over a tile), for benchmarks.
@@ -55,6 +66,12 @@ struct PacketStats {
 // mesh surfaces, and for MIP and colour-mapped MIP (any attribute) without surfaces, on
 // volumes the SIMD kernel reads (simd_sample.h).
 bool PacketMarchSupports(const MarchContext &ctx, const VoxelView &view, bool surfaces);
+
+// A depth group (every channel as above, DVR, the same voxel type, at most
+// kMaxPacketChannels) rendered by packets, or an empty image (no pixels) when the packets
+// do not take it. The image is RenderDepthGroup's, bit for bit.
+ChannelImage RenderDepthGroupPacket(const std::vector<MarchContext> &contexts,
+                                    const SurfaceLayer &surfaces);
 
 // Renders the tile's pixels of *out (layout as RenderChannel's). stats may be null.
 void RenderTilePacket(const PacketFrame &frame, ROI tile, ChannelImage *out, PacketStats *stats);

@@ -414,3 +414,48 @@ TEST(MeshRender, FastMarcherCompositesSurfacesExactlyAsTheReference) {
             EXPECT_NE(fast.image.Pixel(24, 20), plain.image.Pixel(24, 20));
         }
 }
+
+TEST(MeshRender, DepthGroupPacketsEqualTheReference) {
+    // Depth groups in DVR go to the packet marcher (raymarch/packet_march.h): three
+    // channels of a phantom sampled at shared positions, composited in list order per step,
+    // with and without meshes, both projections — the reference's image bit for bit.
+    test::TempDir dir;
+    PhantomSettings ps;
+    ps.size = {40, 36, 28};
+    ps.channels = 3;
+    ps.spacing = {1.0, 1.0, 1.0};
+    const Dataset ds = MakePhantom(ps);
+    EmbreeScene meshes({test::MakeSphere({20, 18, 14}, 9.0f)});
+    std::vector<DepthGroupChannel> group;
+    for (int c = 0; c < 3; ++c) {
+        DepthGroupChannel ch;
+        ch.volume = &ds.At(c, 0);
+        ch.tf.low = 0.08f + 0.02f * float(c);
+        ch.tf.color = glm::vec3(c == 0, c == 1, c == 2);
+        ch.tf.sampleRate = c == 1 ? 2.0f : 1.0f;  // the group marches at the highest rate
+        ch.settings.surfaceDepth = c == 2;
+        group.push_back(ch);
+    }
+    for (Projection proj : {Projection::Orthographic, Projection::Perspective})
+        for (bool withMesh : {false, true}) {
+            CameraSettings cs;
+            cs.projection = proj;
+            cs.angles = {30.0, 20.0, 0.0};
+            Camera cam = OrbitCamera(ds.At(0, 0).WorldBounds(), cs, 44, 40);
+            SurfaceLayer layer = withMesh ? SurfaceLayer{&meshes, false} : SurfaceLayer{};
+            ChannelImage fast = RenderDepthGroup(group, cam, layer);
+            std::vector<DepthGroupChannel> ref = group;
+            for (DepthGroupChannel &ch : ref) ch.settings.reference = true;
+            ChannelImage slow = RenderDepthGroup(ref, cam, layer);
+            ASSERT_EQ(fast.image.rgba.size(), slow.image.rgba.size());
+            EXPECT_EQ(0, std::memcmp(fast.image.rgba.data(), slow.image.rgba.data(),
+                                     slow.image.rgba.size() * 4))
+                << int(proj) << " mesh " << withMesh;
+            EXPECT_EQ(0, std::memcmp(fast.image.depth.data(), slow.image.depth.data(),
+                                     slow.image.depth.size() * 4));
+            ASSERT_EQ(fast.surfaceDepth.size(), slow.surfaceDepth.size());
+            EXPECT_EQ(0, std::memcmp(fast.surfaceDepth.data(), slow.surfaceDepth.data(),
+                                     slow.surfaceDepth.size() * 4));
+            EXPECT_GT(fast.image.Pixel(22, 20).a, 0.0f);  // not an empty picture
+        }
+}
