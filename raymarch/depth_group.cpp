@@ -64,7 +64,7 @@ GroupSample EvaluateSample(const MarchContext &ctx, glm::vec3 p, glm::vec3 dir) 
     glm::vec3 delta(0.0f);
     float g = 0.0f;
     if (ctx.needGradient) {
-        delta = CentralDifference(grid, p, ctx.settings.interpolation);
+        delta = CentralDifference(grid, p, ctx.settings.interpolation, ctx.gradientStepZ);
         g = ctx.gradientScale * glm::length(delta);
     }
     float v, t;

@@ -5,6 +5,7 @@
 #include <mutex>
 
 #include "core/parallel.h"
+#include "raymarch/mip_attribute.h"
 #include "raymarch/packet_march.h"
 #include "raymarch/ray_setup.h"
 #include "raymarch/render.h"
@@ -304,7 +305,6 @@ PixelResult FastMip(const FastContext &fc, const RaySetup &r, TileStats *st) {
     const MarchContext &ctx = fc.march;
     const VoxelGrid<T> grid(*ctx.volume);
     const TransferFunctionConstants &tf = ctx.tf;
-    const Interpolation interp = ctx.settings.interpolation;
     const bool cmip = ctx.settings.mode == RenderMode::Cmip;
     PixelResult out;
     glm::vec4 mx(0.0f);
@@ -356,30 +356,7 @@ PixelResult FastMip(const FastContext &fc, const RaySetup &r, TileStats *st) {
     if (best > 0.0f) {
         out.maxValue = best;
         out.depth = r.depth0 + bestT * r.depthPerT;
-        if (cmip) {
-            const MarchSettings &s = ctx.settings;
-            float a = 0.0f;
-            switch (s.colormapSource) {
-                case ColormapSource::Intensity:
-                    a = bestV;
-                    break;
-                case ColormapSource::X:
-                    a = 1.0f - (bestP.x + 0.5f) / ctx.gridSize.x;
-                    break;
-                case ColormapSource::Y:
-                    a = 1.0f - (bestP.y + 0.5f) / ctx.gridSize.y;
-                    break;
-                case ColormapSource::Z:
-                    a = 1.0f - (bestP.z + 0.5f) / ctx.gridSize.z;
-                    break;
-                case ColormapSource::Gradient:
-                    a = ctx.gradientScale *
-                        glm::length(CentralDifference(grid, bestP, interp, ctx.gradientStepZ));
-                    break;
-            }
-            float range = s.colormapHigh - s.colormapLow;
-            out.attribute = Saturate(range != 0.0f ? (a - s.colormapLow) / range : 0.0f);
-        }
+        if (cmip) out.attribute = MipAttribute(ctx, grid, bestV, bestP);
     }
     return out;
 }

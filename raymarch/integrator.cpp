@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "raymarch/mip_attribute.h"
 #include "raymarch/ray_setup.h"
 #include "raymarch/surface_hits.h"
 
@@ -215,31 +216,7 @@ PixelResult IntegrateMip(const Ray &ray, const MarchContext &ctx, const RaySetup
     if (best > 0.0f) {
         out.maxValue = best;
         out.depth = r.depth0 + bestT * r.depthPerT;
-        if (cmip) {
-            const MarchSettings &s = ctx.settings;
-            float a = 0.0f;
-            switch (s.colormapSource) {
-                case ColormapSource::Intensity:
-                    a = bestV;
-                    break;
-                // [C]: coordinates enter as 1 − coord, coord normalised to [0, 1].
-                case ColormapSource::X:
-                    a = 1.0f - (bestP.x + 0.5f) / ctx.gridSize.x;
-                    break;
-                case ColormapSource::Y:
-                    a = 1.0f - (bestP.y + 0.5f) / ctx.gridSize.y;
-                    break;
-                case ColormapSource::Z:
-                    a = 1.0f - (bestP.z + 0.5f) / ctx.gridSize.z;
-                    break;
-                case ColormapSource::Gradient:
-                    a = ctx.gradientScale *
-                        glm::length(CentralDifference(grid, bestP, interp, ctx.gradientStepZ));
-                    break;
-            }
-            float range = s.colormapHigh - s.colormapLow;
-            out.attribute = Saturate(range != 0.0f ? (a - s.colormapLow) / range : 0.0f);
-        }
+        if (cmip) out.attribute = MipAttribute(ctx, grid, bestV, bestP);
     }
     if (hitDepth < out.depth) out.depth = hitDepth;
     return out;

@@ -34,7 +34,8 @@ float MipAttribute(const MarchContext &ctx, const VoxelGrid<T> &grid, float best
             break;
         case ColormapSource::Gradient:
             a = ctx.gradientScale *
-                glm::length(CentralDifference(grid, bestP, ctx.settings.interpolation));
+                glm::length(
+                    CentralDifference(grid, bestP, ctx.settings.interpolation, ctx.gradientStepZ));
             break;
     }
     float range = s.colormapHigh - s.colormapLow;
