@@ -442,7 +442,9 @@ void AddMovieCommand(CLI::App &app) {
                 Image img;
                 auto t0 = std::chrono::steady_clock::now();
                 try {
-                    img = RenderScene(scene, provider);
+                    Scene chosen = scene;
+                    chosen.referenceEngine = opt->engine == "reference";
+                    img = RenderScene(chosen, provider);
                 } catch (const Error &e) {
                     std::string what =
                         std::string(e.what()) + " (movie frame " + std::to_string(i) + ")";

@@ -127,7 +127,9 @@ void RenderAndWrite(const Scene &scene, VolumeProvider &volumes, const RenderOpt
     CheckOutput(o);
     SetThreadCount(o.threads);
     auto start = std::chrono::steady_clock::now();
-    Image img = RenderScene(scene, volumes);
+    Scene chosen = scene;
+    chosen.referenceEngine = o.engine == "reference";
+    Image img = RenderScene(chosen, volumes);
     double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     WriteOptions wo;

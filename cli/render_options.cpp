@@ -73,6 +73,10 @@ void AddRenderOptions(CLI::App *cmd, RenderOptions &o, bool withOutput) {
         ->delimiter(',')
         ->expected(3);
     cmd->add_option("--threads", o.threads, "Worker threads (0: all cores)");
+    cmd->add_option("--engine", o.engine,
+                    "fast (default) or reference: the plain reference integrator, the same "
+                    "image only slower")
+        ->check(CLI::IsMember({"fast", "reference"}));
     cmd->add_option("--bits", o.bits, "Output bits: 8 or 16 for PNG, 16 or 32 for TIFF")
         ->check(CLI::IsMember({8, 16, 32}));
 }

@@ -28,6 +28,7 @@ struct RenderOptions {
     bool ortho = false;
     double zoom = 1.0;
     std::string interpolation = "linear";
+    std::string engine = "fast";    // or "reference" (Scene::referenceEngine)
     std::vector<float> color;       // R,G,B
     std::vector<float> background;  // R,G,B
     int threads = 0;

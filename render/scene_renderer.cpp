@@ -22,6 +22,7 @@ namespace {
 
 MarchSettings ChannelMarch(const Scene &scene, const Channel &ch) {
     MarchSettings ms;
+    ms.reference = scene.referenceEngine;
     ms.mode = ch.mode;
     ms.interpolation = ch.interpolation;
     ms.colormapSource = ch.colormap.source;

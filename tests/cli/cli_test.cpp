@@ -151,3 +151,27 @@ TEST(Cli, SceneCommandRoundTripsThroughRender) {
     EXPECT_EQ(a.rgba, b.rgba);
     fs::remove_all(d);
 }
+
+TEST(Cli, ReferenceEngineRendersTheSameImage) {
+    // --engine reference: the plain reference integrator; the fast marchers' image is the
+    // same bit for bit (DVR with a shadow, MIP, depth mode, a mesh), and a wrong engine
+    // name is refused.
+    fs::path d = TempDir();
+    std::string out;
+    for (std::string extra : {"", " --mode mip", " --shadow 0.5 --channel-mode depth"}) {
+        std::string base = "demo --size 48x40" + extra + " -o ";
+        ASSERT_EQ(RunFluoray(base + (d / "fast.exr").string(), &out), 0) << out;
+        ASSERT_EQ(RunFluoray(base + (d / "ref.exr").string() + " --engine reference", &out), 0)
+            << out;
+        fluoray::Image a = fluoray::ReadImage((d / "fast.exr").string());
+        fluoray::Image b = fluoray::ReadImage((d / "ref.exr").string());
+        ASSERT_EQ(a.rgba.size(), b.rgba.size());
+        EXPECT_TRUE(a.rgba == b.rgba) << extra;
+        float alpha = 0.0f;
+        for (size_t i = 0; i < a.PixelCount(); ++i) alpha = std::max(alpha, a.rgba[i * 4 + 3]);
+        EXPECT_GT(alpha, 0.1f) << extra;  // not an empty picture
+    }
+    EXPECT_NE(RunFluoray("demo -o " + (d / "x.exr").string() + " --engine gpu", &out), 0);
+    EXPECT_NE(out.find("--engine"), std::string::npos) << out;
+    fs::remove_all(d);
+}
