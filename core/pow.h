@@ -27,16 +27,24 @@ namespace fluoray {
 // (0, 100]: the relative gap e·margin of the exact powers exceeds twice the error bound.
 constexpr float kPowMonotoneMargin = 1e-4f;
 
-// The method above for e > 0 (no e = 1 shortcut).
-inline float PowPositive(float x, float e) {
-    // Denormal x is scaled by 2^24 into the normal range first.
+// x = 2^k·m with m in [√½, √2], for x > 0 finite (a denormal x is scaled by 2^24 into
+// the normal range first); for other x, k and m mean nothing and callers select their
+// special values. Branch-free (selects between computed values only), so loops over it
+// vectorise. Also the first step of the tone map's double-precision GammaPow.
+inline float SplitMantissa(float x, int32_t *k) {
     const bool tiny = x < std::numeric_limits<float>::min();
     const uint32_t bits = std::bit_cast<uint32_t>(x * (tiny ? 16777216.0f : 1.0f));
-    int32_t k = int32_t(bits >> 23) - (tiny ? 127 + 24 : 127);
-    float m = std::bit_cast<float>((bits & 0x007fffffu) | 0x3f800000u);  // [1, 2)
+    const int32_t e = int32_t(bits >> 23) - (tiny ? 127 + 24 : 127);
+    const float m = std::bit_cast<float>((bits & 0x007fffffu) | 0x3f800000u);  // [1, 2)
     const bool high = m > 1.41421356f;
-    m = m * (high ? 0.5f : 1.0f);  // [√½, √2], exact
-    k = k + (high ? 1 : 0);
+    *k = e + (high ? 1 : 0);
+    return m * (high ? 0.5f : 1.0f);  // exact
+}
+
+// The method above for e > 0 (no e = 1 shortcut).
+inline float PowPositive(float x, float e) {
+    int32_t k;
+    const float m = SplitMantissa(x, &k);
     // ln(1 + f), f ∈ [−0.293, 0.415]: f − f²/2 + f³·P(f).
     const float f = m - 1.0f, f2 = f * f;
     float p = 7.0376836292e-2f;

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/pow.h"
 #include "imagespace/image_op.h"
 #include "imagespace/pyramid.h"
 
@@ -32,17 +33,11 @@ constexpr int kLevels = 5;
 constexpr float kLevelFloor = 0.001f;  // step 1: c_k = max(sample, 0.001)
 
 // GammaPow for x, e > 0 (the header states the method and its error bound).
-inline float PowPositive(float x, float e) {
-    // Denormal x is scaled by 2^24 into the normal range first.
-    const bool tiny = x < std::numeric_limits<float>::min();
-    // (Selects between computed values only, never a conditional operation: GCC then
-    // if-converts the loop and vectorises it.)
-    const uint32_t bits = std::bit_cast<uint32_t>(x * (tiny ? 16777216.0f : 1.0f));
-    int32_t k = int32_t(bits >> 23) - (tiny ? 127 + 24 : 127);
-    float m = std::bit_cast<float>((bits & 0x007fffffu) | 0x3f800000u);  // [1, 2)
-    const bool high = m > 1.41421356f;
-    m = m * (high ? 0.5f : 1.0f);  // [√½, √2], exact
-    k = k + (high ? 1 : 0);
+// (Selects between computed values only, never a conditional operation: GCC then
+// if-converts the loop and vectorises it.)
+inline float PowPositiveDouble(float x, float e) {
+    int32_t k;
+    const float m = SplitMantissa(x, &k);  // core/pow.h: x = 2^k·m, m in [√½, √2]
     constexpr double kC = 2.0 / 0.69314718055994530942;  // 2/ln 2
     const double md = double(m), s = (md - 1.0) / (md + 1.0), s2 = s * s;
     constexpr double kC3 = kC / 3, kC5 = kC / 5, kC7 = kC / 7, kC9 = kC / 9, kC11 = kC / 11;
@@ -81,7 +76,7 @@ inline float PowPositive(float x, float e) {
 inline float Pow(float x, float e) {
     if (e == 1.0f) return x;
     if (!(e > 0.0f)) return std::pow(x, e);
-    return PowPositive(x, e);
+    return PowPositiveDouble(x, e);
 }
 
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
@@ -182,7 +177,7 @@ float GammaPow(float x, float e) {
 }
 
 // One clone per vector width, picked at load time (ifunc): the double arithmetic of
-// PowPositive runs 8 lanes wide on AVX-512. Every clone does the same IEEE operations
+// PowPositiveDouble runs 8 lanes wide on AVX-512. Every clone does the same IEEE operations
 // (no contraction: -ffp-contract=off), so results do not depend on the machine.
 FLUORAY_CLONES void GammaPowRow(float *out, const float *in, int n, float e) {
     if (e == 1.0f) {
@@ -190,7 +185,7 @@ FLUORAY_CLONES void GammaPowRow(float *out, const float *in, int n, float e) {
     } else if (!(e > 0.0f)) {
         for (int i = 0; i < n; ++i) out[i] = std::pow(in[i], e);
     } else {
-        for (int i = 0; i < n; ++i) out[i] = PowPositive(in[i], e);
+        for (int i = 0; i < n; ++i) out[i] = PowPositiveDouble(in[i], e);
     }
 }
 
