@@ -292,12 +292,11 @@ struct Packet {
     // DVR: one channel's sample value x composited onto the lanes in `live` (the
     // reference's loop body: thresholds, curve, colour, surface depth, "over", depth).
     HWY_INLINE void CompositeDvr(const Constants &cc, const TransferFunctionConstants &tfc, VF x,
-                                 VF t, VF here, MF live) {
+                                 VF here, MF live) {
         const DF df;
         VF v;
         const MF pass = hn::And(ThresholdVec(tfc, cc, x, &v), live);
         if (hn::AllFalse(df, pass)) return;  // every sample rejected
-        (void)t;
         const VF tt = CurveVec(tfc, cc, v);
         VF r, g, b, a;
         ColorVec(tfc, cc, tt, &r, &g, &b, &a);
@@ -388,7 +387,7 @@ struct Packet {
                 if (counting) taken += hn::CountTrue(di, live);
                 const VF here = hn::Add(depth0, hn::Mul(t, depthPerT));
                 const MF liveF = hn::RebindMask(df, live);
-                CompositeDvr(c, tf, x, t, here, liveF);
+                CompositeDvr(c, tf, x, here, liveF);
                 // Depth groups: the other channels at the same position, in list order.
                 for (int ch = 1; ch < f.channels; ++ch) {
                     const Fetch<T> more{static_cast<decltype(Fetch<T>::base)>(f.groupView[ch].data),
@@ -398,7 +397,7 @@ struct Packet {
                                : SampleNearestVec(more, px, py, pz, c.nearMaxX, c.nearMaxY,
                                                   c.nearMaxZ, c.strideY, c.strideZ);
                     CompositeDvr(cs[ch], f.groupMarch[ch]->tf,
-                                 hn::Add(hn::Mul(raw, cs[ch].scale), cs[ch].bias), t, here, liveF);
+                                 hn::Add(hn::Mul(raw, cs[ch].scale), cs[ch].bias), here, liveF);
                 }
                 // (After every channel of the step, as the depth group's reference.)
                 ended = hn::RebindMask(di, hn::And(liveF, hn::Ge(c3, c.earlyTermination)));
