@@ -175,3 +175,25 @@ TEST(Cli, ReferenceEngineRendersTheSameImage) {
     EXPECT_NE(out.find("--engine"), std::string::npos) << out;
     fs::remove_all(d);
 }
+
+TEST(Cli, ReferenceEngineOnRealStack) {
+    // The fast marchers against the reference on a real confocal stack (both channels,
+    // 16-bit, anisotropic spacing): the same EXR, bit for bit, in DVR, MIP and cmip.
+    if (!fs::exists(kDna)) GTEST_SKIP() << "shared data absent: " << kDna;
+    fs::path d = TempDir();
+    std::string out;
+    for (std::string extra : {" --low 0.02", " --mode mip --azimuth 40 --perspective 30",
+                              " --mode cmip --colormap-source z --elevation 25"}) {
+        std::string base = "render " + kDna + " --size 67x65" + extra + " -o ";
+        ASSERT_EQ(RunFluoray(base + (d / "fast.exr").string(), &out), 0) << out;
+        ASSERT_EQ(RunFluoray(base + (d / "ref.exr").string() + " --engine reference", &out), 0)
+            << out;
+        fluoray::Image a = fluoray::ReadImage((d / "fast.exr").string());
+        fluoray::Image b = fluoray::ReadImage((d / "ref.exr").string());
+        EXPECT_TRUE(a.rgba == b.rgba) << extra;
+        float sum = 0.0f;
+        for (float v : a.rgba) sum += v;
+        EXPECT_GT(sum, 1.0f) << extra;  // the nucleus shows up
+    }
+    fs::remove_all(d);
+}
