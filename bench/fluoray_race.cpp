@@ -160,7 +160,8 @@ int RaceRender(const std::string &dir, RenderMode mode, Projection proj, int fra
     WritePng(png, png, img.image, 8);
     std::printf(
         "engine=%s mode=%s proj=%s ms=%.2f cpu_ms=%.2f samples=%.0f grid_ms=%.2f peak_rss_mb=%.1f "
-        "volume_mb=%.1f framebuffer_mb=%.1f threads=%d png=%s taken=%.0f cells=%.0f runs=%.0f\n",
+        "volume_mb=%.1f framebuffer_mb=%.1f threads=%d png=%s taken=%.0f cells=%.0f runs=%.0f "
+        "retries=%.0f\n",
         reference ? "fluoray-reference" : "fluoray", RenderModeName(mode),
         proj == Projection::Orthographic ? "ortho" : "persp", median, cpuMedian, samples, gridMs,
         double(PeakRssBytes()) / 1048576.0, double(v.bytes.size()) / 1048576.0,
@@ -168,7 +169,7 @@ int RaceRender(const std::string &dir, RenderMode mode, Projection proj, int fra
                img.attribute.size() + img.surfaceDepth.size()) *
             4.0 / 1048576.0,
         ThreadCount(), png.c_str(), double(stats.samplesTaken), double(stats.cellVisits),
-        double(stats.runs));
+        double(stats.runs), double(stats.retries));
     return 0;
 }
 

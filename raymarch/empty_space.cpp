@@ -113,6 +113,7 @@ std::vector<uint8_t> EmptyDistance(const MacrocellGrid &grid, const std::vector<
     pass(d, e, 0);
     pass(e, d, 1);
     pass(d, e, 2);
+    e.resize((e.size() + 3) / 4 * 4, uint8_t(K));  // the pad: see the header
     return e;
 }
 

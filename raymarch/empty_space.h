@@ -27,7 +27,9 @@
 
 namespace fluoray {
 
-constexpr int kMacrocellSize = 8;  // B; 8³ measured faster than 16³ on the race scene
+constexpr int kMacrocellShift = 3;
+constexpr int kMacrocellSize = 1 << kMacrocellShift;  // B; 8³: 4³ was 7% faster in DVR, 5% slower
+                                                      // in MIP and over the memory budget
 
 struct MacrocellGrid {
     glm::ivec3 volumeSize{0};
@@ -69,7 +71,8 @@ std::vector<float> ClassifyMacrocells(const MacrocellGrid &grid,
 // nearest live cell (vMax > −∞), 0 for a live cell, capped at kMaxEmptyDistance. A cell
 // at distance k is the centre of an empty cube of (2k − 1)³ cells, which a ray may cross
 // in one step. One pass per axis over the cells (separable: the L∞ distance is a max of
-// per-axis offsets).
+// per-axis offsets). The vector is padded to a multiple of 4 bytes with empty cells (K),
+// so that a 32-bit gather can read the byte of any cell.
 constexpr int kMaxEmptyDistance = 8;
 std::vector<uint8_t> EmptyDistance(const MacrocellGrid &grid, const std::vector<float> &vMax);
 

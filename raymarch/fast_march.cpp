@@ -418,14 +418,16 @@ ChannelImage RenderChannelFast(const Volume &volume, const TransferFunction &tf,
     } else {
         fc.grid = options.grid;
     }
-    std::vector<float> vMax = ClassifyMacrocells(*fc.grid, fc.march.tf);
     fc.dvr = settings.mode == RenderMode::Dvr;
-    if (fc.dvr) {
-        fc.emptyDistance = EmptyDistance(*fc.grid, vMax);
-    } else {
-        fc.tBound = MipCellBound(vMax, fc.march.tf);
-        fc.tBoundMax = *std::max_element(fc.tBound.begin(), fc.tBound.end());
-    }
+    {
+        const std::vector<float> vMax = ClassifyMacrocells(*fc.grid, fc.march.tf);
+        if (fc.dvr) {
+            fc.emptyDistance = EmptyDistance(*fc.grid, vMax);
+        } else {
+            fc.tBound = MipCellBound(vMax, fc.march.tf);
+            fc.tBoundMax = *std::max_element(fc.tBound.begin(), fc.tBound.end());
+        }
+    }  // (vMax freed before the frame buffers: peak memory)
     fc.view.data = volume.bytes.data();
     fc.view.type = volume.type;
     fc.view.size = volume.size;
@@ -453,8 +455,7 @@ ChannelImage RenderChannelFast(const Volume &volume, const TransferFunction &tf,
         frame.march = &fc.march;
         frame.view = fc.view;
         frame.cells = fc.grid->cells;
-        std::vector<int32_t> emptyDistance(fc.emptyDistance.begin(), fc.emptyDistance.end());
-        frame.emptyDistance = emptyDistance.data();
+        frame.emptyDistance = fc.emptyDistance.data();
         frame.tBound = fc.tBound.data();
         frame.tBoundMax = fc.tBoundMax;
         frame.surfaces = surfaces;
@@ -466,6 +467,7 @@ ChannelImage RenderChannelFast(const Volume &volume, const TransferFunction &tf,
             options.stats->cellVisits += st.laneSteps;
             options.stats->samplesTaken += st.samplesTaken;
             options.stats->runs += st.steps;
+            options.stats->retries += st.retries;
         });
         return out;
     }

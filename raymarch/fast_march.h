@@ -32,6 +32,7 @@ struct FastMarchStats {
     uint64_t cellVisits = 0;    // macrocell look-ups
     uint64_t samplesTaken = 0;  // samples the kernel computed
     uint64_t runs = 0;          // kernel calls (packet marcher: vector steps)
+    uint64_t retries = 0;       // packet MIP: rays marched again after a failed guess
 };
 
 struct FastMarchOptions {

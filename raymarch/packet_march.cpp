@@ -58,6 +58,8 @@ struct LaneState {
     HWY_ALIGN float bx[kLanes], by[kLanes], bz[kLanes];
     // MIP: v of the brightest sample, or below any v that could matter (see MarchLanes).
     HWY_ALIGN float vBest[kLanes];
+    // MIP: the speculative floor (MipGuess): cells whose bound is below it are skipped.
+    HWY_ALIGN float guess[kLanes];
     int pixel[kLanes];  // index in the tile's queue, −1 for an idle lane
     // Mesh surfaces: the ray's hits, the first not yet composited and its t (∞: none).
     const SurfaceHits *hits[kLanes];
@@ -166,11 +168,11 @@ HWY_INLINE VI JumpVec(const LaneState &s, const Constants &c, VI j, VI n, VI cx,
         const MF finite = hn::Or(hn::And(pos, hn::RebindMask(df, hn::Lt(hiCell, last))),
                                  hn::And(neg, hn::RebindMask(df, hn::Gt(loCell, hn::Zero(di)))));
         const VI faceCell = hn::IfThenElse(hn::RebindMask(di, pos), hn::Add(hiCell, one), loCell);
-        const VF face = hn::ConvertTo(df, hn::ShiftLeft<3>(faceCell));  // × kMacrocellSize
+        const VF face =
+            hn::ConvertTo(df, hn::ShiftLeft<kMacrocellShift>(faceCell));  // × kMacrocellSize
         const VF tn = hn::Mul(hn::Sub(face, ov), iv);
         return hn::IfThenElse(finite, hn::Sub(tn, hn::Mul(margin, hn::Abs(iv))), inf);
     };
-    static_assert(kMacrocellSize == 8, "the jump shifts by log2 of the cell size");
     VF hiT =
         hn::Min(axis(cx, c.lastX, s.ox, s.dx, s.ix),
                 hn::Min(axis(cy, c.lastY, s.oy, s.dy, s.iy), axis(cz, c.lastZ, s.oz, s.dz, s.iz)));
@@ -198,7 +200,7 @@ struct Packet {
     MI skippable, running;
     VF ox, oy, oz, dx, dy, dz, t0, dt, depth0, depthPerT;
     // What they have gathered (LaneState's fields of the same names).
-    VF c0, c1, c2, c3, depth, surface, best, bestV, bestT, bx, by, bz, vBest, tHit;
+    VF c0, c1, c2, c3, depth, surface, best, bestV, bestT, bx, by, bz, vBest, tHit, guess;
     uint64_t steps = 0, laneSteps = 0, taken = 0;
 
     Packet(const PacketFrame &frame, const Constants *constants, LaneState &state, bool count)
@@ -236,6 +238,7 @@ struct Packet {
         bx = hn::Load(df, s.bx), by = hn::Load(df, s.by), bz = hn::Load(df, s.bz);
         vBest = hn::Load(df, s.vBest);
         tHit = hn::Load(df, s.tHit);
+        guess = hn::Load(df, s.guess);
     }
 
     size_t Running() const { return hn::CountTrue(DI(), running); }
@@ -335,7 +338,8 @@ struct Packet {
         ClampAxisVec(px, c.hiX, c.baseMaxX, &qx, &ix);
         ClampAxisVec(py, c.hiY, c.baseMaxY, &qy, &iy);
         ClampAxisVec(pz, c.hiZ, c.baseMaxZ, &qz, &iz);
-        const VI cx = hn::ShiftRight<3>(ix), cy = hn::ShiftRight<3>(iy), cz = hn::ShiftRight<3>(iz);
+        const VI cx = hn::ShiftRight<kMacrocellShift>(ix), cy = hn::ShiftRight<kMacrocellShift>(iy),
+                 cz = hn::ShiftRight<kMacrocellShift>(iz);
         const VI cell = hn::Add(cx, hn::Mul(c.cellsX, hn::Add(cy, hn::Mul(c.cellsY, cz))));
 
         // 2. Which lanes sample and which jump.
@@ -343,7 +347,11 @@ struct Packet {
         VI km1;
         MF pending = hn::FirstN(df, 0);  // MIP: a surface depth is still wanted
         if constexpr (kDvr) {
-            const VI k = hn::GatherIndex(di, f.emptyDistance, cell);
+            // The cell's byte of the 32-bit word that holds it (little endian).
+            const VI word = hn::GatherIndex(di, reinterpret_cast<const int32_t *>(f.emptyDistance),
+                                            hn::ShiftRight<2>(cell));
+            const VI k = hn::And(hn::Shr(word, hn::ShiftLeft<3>(hn::And(cell, hn::Set(di, 3)))),
+                                 hn::Set(di, 0xFF));
             skip = hn::And(hn::Gt(k, hn::Zero(di)), skippable);
             km1 = hn::Sub(k, hn::Set(di, 1));
         } else {
@@ -351,7 +359,9 @@ struct Packet {
             // first sample), unless a surface depth is still wanted.
             const VF bound = hn::GatherIndex(df, f.tBound, cell);
             if (wantSurface) pending = hn::Eq(surface, inf);
-            MF dead = hn::And(hn::Le(bound, best), hn::Not(pending));
+            // A cell below the lane's guess is skipped too: if the ray's maximum reaches the
+            // guess, no sample of that cell could be it (MipGuess; checked in Finish).
+            MF dead = hn::And(hn::Or(hn::Le(bound, best), hn::Lt(bound, guess)), hn::Not(pending));
             skip = hn::And(hn::RebindMask(di, dead), skippable);
             km1 = hn::Zero(di);
         }
@@ -478,6 +488,56 @@ struct TilePixels {
     int Y(int q) const { return tile.y0 + q / width; }
 };
 
+// MIP speculation. A ray's maximum is usually close to its neighbours', so a ray starts
+// with a guess g = kMipGuessFraction · (the smaller maximum of its two finished
+// neighbours, above and below) and skips every cell whose bound is below g. If the ray's
+// maximum reaches g, nothing skipped could have been it or tied it (those samples are all
+// below g), and the pixel is exactly the full march's; if not, the ray is marched again
+// with no guess. Either way the image is the reference's; the guess only saves time.
+// Rows go in three passes (0 mod 4, then 2 mod 4, then the odd rows) so that most rays
+// find both neighbours, two rows or one row away, already finished.
+constexpr float kMipGuessFraction = 0.5f;
+
+struct TileQueue {
+    TilePixels tp;
+    bool phased = false;       // MIP: the three-pass row order and guesses
+    int rowOrder[kTileSize];   // queue row → tile row
+    std::vector<float> *done;  // MIP: per pixel q, the finished ray's maximum, or −1
+
+    TileQueue(ROI tile, bool mip, std::vector<float> *doneScratch)
+        : tp{tile, tile.x1 - tile.x0}, phased(mip), done(doneScratch) {
+        const int rows = tile.y1 - tile.y0;
+        int k = 0;
+        if (!phased) {
+            for (int y = 0; y < rows; ++y) rowOrder[k++] = y;
+        } else {
+            for (int y = 0; y < rows; y += 4) rowOrder[k++] = y;
+            for (int y = 2; y < rows; y += 4) rowOrder[k++] = y;
+            for (int y = 1; y < rows; y += 2) rowOrder[k++] = y;
+            done->assign(size_t(tp.Count()), -1.0f);
+        }
+    }
+    int Count() const { return tp.Count(); }
+    // The pixel at queue rank k.
+    int Pixel(int k) const { return rowOrder[k / tp.width] * tp.width + k % tp.width; }
+    // The guess for pixel q (0: none).
+    float Guess(int q) const {
+        if (!phased) return 0.0f;
+        const int y = q / tp.width, rows = tp.tile.y1 - tp.tile.y0;
+        const int step = y % 4 == 0 ? 0 : y % 2 == 0 ? 2 : 1;
+        if (step == 0) return 0.0f;
+        float m = kInfinity;
+        bool any = false;
+        for (int ny : {y - step, y + step}) {
+            if (ny < 0 || ny >= rows) continue;
+            const float d = (*done)[size_t(q + (ny - y) * tp.width)];
+            if (d < 0.0f) continue;
+            m = std::min(m, d), any = true;
+        }
+        return any ? kMipGuessFraction * m : 0.0f;
+    }
+};
+
 // Writes a ray's results (the layout of RenderChannel's images).
 void WritePixel(ChannelImage *out, int x, int y, const PixelResult &px) {
     Image &img = out->image;
@@ -518,14 +578,15 @@ PixelResult Finish(const PacketFrame &f, const LaneState &s, int l) {
     return px;
 }
 
-// Puts the next ray of the queue that meets the volume into lane l (rays that miss are
-// written at once), or makes the lane idle.
-void Refill(const PacketFrame &f, const TilePixels &tp, const std::vector<SurfaceHits> *tileHits,
-            int *next, LaneState &s, int l, ChannelImage *out) {
+// Puts pixel q's ray into lane l with the given MIP guess, or, for a ray that misses the
+// volume, writes the pixel at once and returns false.
+bool StartRay(const PacketFrame &f, const TileQueue &queue,
+              const std::vector<SurfaceHits> *tileHits, int q, float guess, LaneState &s, int l,
+              ChannelImage *out) {
     const MarchContext &ctx = *f.march;
     const float inf = std::numeric_limits<float>::infinity();
-    while (*next < tp.Count()) {
-        const int q = (*next)++;
+    const TilePixels &tp = queue.tp;
+    {
         const int x = tp.X(q), y = tp.Y(q);
         const Ray ray = ctx.camera.GenerateRay(x + 0.5, y + 0.5);
         const RaySetup r = SetupRay(ray, ctx);
@@ -536,7 +597,8 @@ void Refill(const PacketFrame &f, const TilePixels &tp, const std::vector<Surfac
                 WritePixel(out, x, y, IntegrateRayDepthGroup(ray, *f.group, hits));
             else
                 WritePixel(out, x, y, hits ? IntegrateRay(ray, ctx, hits) : PixelResult{});
-            continue;
+            if (queue.phased) (*queue.done)[size_t(q)] = 0.0f;
+            return false;
         }
         s.pixel[l] = q;
         s.hits[l] = hits;
@@ -561,18 +623,30 @@ void Refill(const PacketFrame &f, const TilePixels &tp, const std::vector<Surfac
         s.bx[l] = s.by[l] = s.bz[l] = 0.0f;
         // Before any maximum, v ≤ 0 gives t = 0 when ε = 0, which changes nothing.
         s.vBest[l] = ctx.tf.tMin > 0.0f ? -inf : 0.0f;
-        return;
+        s.guess[l] = guess;
+        return true;
+    }
+}
+
+// Puts the next ray of the queue that meets the volume into lane l (rays that miss are
+// written at once), or makes the lane idle.
+void Refill(const PacketFrame &f, const TileQueue &queue, const std::vector<SurfaceHits> *tileHits,
+            int *next, LaneState &s, int l, ChannelImage *out) {
+    while (*next < queue.Count()) {
+        const int q = queue.Pixel((*next)++);
+        if (StartRay(f, queue, tileHits, q, queue.Guess(q), s, l, out)) return;
     }
     // Idle: no samples, and a harmless ray (its positions clamp into the volume).
     s.pixel[l] = -1;
     s.hits[l] = nullptr;
     s.nextHit[l] = 0;
-    s.tHit[l] = inf;
+    s.tHit[l] = std::numeric_limits<float>::infinity();
     s.j[l] = s.n[l] = 0;
     s.ox[l] = s.oy[l] = s.oz[l] = s.dx[l] = s.dy[l] = s.dz[l] = 0.0f;
     s.ix[l] = s.iy[l] = s.iz[l] = 0.0f;
     s.t0[l] = 0.0f, s.dt[l] = 1.0f;
     s.canSkip[l] = 0;
+    s.guess[l] = 0.0f;
 }
 
 template <typename T, bool kDvr>
@@ -580,7 +654,9 @@ void MarchTileTyped(const PacketFrame &f, ROI tile, ChannelImage *out, PacketSta
     const size_t N = hn::Lanes(DF());
     Constants c[kMaxPacketChannels];
     for (int ch = 0; ch < f.channels; ++ch) c[ch] = MakeConstants(f, ch);
-    const TilePixels tp{tile, tile.x1 - tile.x0};
+    thread_local std::vector<float> doneScratch;
+    const TileQueue queue(tile, !kDvr, &doneScratch);
+    const TilePixels &tp = queue.tp;
     // Two packets in flight, so that the gathers of one overlap the work of the other.
     LaneState s[2];
     // Mesh surfaces: the tile's rays traced first, as Embree packets (one list per pixel,
@@ -593,7 +669,7 @@ void MarchTileTyped(const PacketFrame &f, ROI tile, ChannelImage *out, PacketSta
     }
     int next = 0;
     for (LaneState &p : s)
-        for (size_t l = 0; l < N; ++l) Refill(f, tp, tileHits, &next, p, int(l), out);
+        for (size_t l = 0; l < N; ++l) Refill(f, queue, tileHits, &next, p, int(l), out);
     // Refill once a quarter of a packet's lanes are free (fewer stops, a fuller vector).
     const size_t batch = std::max<size_t>(1, N / 4);
     for (;;) {
@@ -613,8 +689,15 @@ void MarchTileTyped(const PacketFrame &f, ROI tile, ChannelImage *out, PacketSta
             for (size_t l = 0; l < N; ++l) {
                 if (p.pixel[l] < 0 || p.j[l] < p.n[l]) continue;
                 const int q = p.pixel[l];
+                if (!kDvr && !(p.best[l] >= p.guess[l])) {
+                    // The guess was too high: march the ray again without one.
+                    if (stats) ++stats->retries;
+                    StartRay(f, queue, tileHits, q, 0.0f, p, int(l), out);
+                    continue;
+                }
+                if (queue.phased) (*queue.done)[size_t(q)] = p.best[l];
                 WritePixel(out, tp.X(q), tp.Y(q), Finish<T, kDvr>(f, p, int(l)));
-                Refill(f, tp, tileHits, &next, p, int(l), out);
+                Refill(f, queue, tileHits, &next, p, int(l), out);
             }
     }
 }
@@ -702,8 +785,7 @@ ChannelImage RenderDepthGroupPacket(const std::vector<MarchContext> &contexts,
     shape.volumeSize = c0.volume->size;
     shape.cells = {MacrocellCount(shape.volumeSize.x), MacrocellCount(shape.volumeSize.y),
                    MacrocellCount(shape.volumeSize.z)};
-    const std::vector<uint8_t> empty8 = EmptyDistance(shape, live);
-    const std::vector<int32_t> empty(empty8.begin(), empty8.end());
+    const std::vector<uint8_t> empty = EmptyDistance(shape, live);
 
     PacketFrame frame;
     frame.march = &c0;

@@ -11,7 +11,9 @@
 // another lane's data). Empty space is skipped per lane by the sample's own macrocell
 // (raymarch/empty_space.h): a lane whose sample lies in a cell that cannot contribute
 // jumps to the last sample certainly inside the empty cube around it (DVR: the Chebyshev
-// empty distance; MIP: the cell, when its bound is at most the lane's maximum).
+// empty distance; MIP: the cell, when its bound is at most the lane's maximum, or below
+// the ray's guess: MIP rays start with half the smaller maximum of two finished
+// neighbours and are marched again, without a guess, if their maximum falls short).
 // Mesh surfaces (DVR): each tile's rays are traced first (embree_scene.h, TraceTile), and
 // a lane composites its hits with the reference's CompositeSurfaceHits just before the
 // first sample past them, as IntegrateRay does.
@@ -38,8 +40,9 @@ struct PacketFrame {
     const MarchContext *march = nullptr;
     VoxelView view;
     glm::ivec3 cells{0};  // the macrocell grid's size
-    // DVR: EmptyDistance per cell, widened to int32 so that a gather can read it.
-    const int32_t *emptyDistance = nullptr;
+    // DVR: EmptyDistance per cell, padded to whole 32-bit words (a gather reads the word
+    // that holds a cell's byte).
+    const uint8_t *emptyDistance = nullptr;
     // MIP modes: MipCellBound per cell and its maximum over the grid.
     const float *tBound = nullptr;
     float tBoundMax = kInfinity;
@@ -60,6 +63,7 @@ struct PacketStats {
     uint64_t steps = 0;         // vector steps
     uint64_t laneSteps = 0;     // lanes busy in those steps (cell look-ups)
     uint64_t samplesTaken = 0;  // samples computed (lanes that sampled)
+    uint64_t retries = 0;       // MIP rays marched again after a failed guess
 };
 
 // True for DVR without shading, fog, boundary extraction or solid mode, with or without

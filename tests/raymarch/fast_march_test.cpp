@@ -251,12 +251,49 @@ TEST(FastMarch, SkipsAreExactOnASparseVolume) {
         }
 }
 
+TEST(FastMarch, MipGuessesThatFailAreMarchedAgain) {
+    // Packet MIP starts most rays with a guess from their finished neighbours and skips
+    // cells below it; a ray whose maximum stays below its guess is marched again. Sparse
+    // bright spikes in dim noise make many such rays (a ray that misses every spike next
+    // to two that hit one). The image must still be the reference's, bit for bit.
+    Volume vol({40, 40, 40}, VoxelType::U16);
+    uint32_t state = 12345u;
+    auto next = [&] { return state = state * 1664525u + 1013904223u; };
+    for (int z = 0; z < 40; ++z)
+        for (int y = 0; y < 40; ++y)
+            for (int x = 0; x < 40; ++x)
+                vol.SetValue(x, y, z, next() % 100 < 3 ? 4000.0f : float(next() % 200));
+    vol.ComputeRange();
+    TransferFunction tf;
+    for (RenderMode mode : {RenderMode::Mip, RenderMode::Cmip})
+        for (Projection proj : {Projection::Orthographic, Projection::Perspective}) {
+            MarchSettings ms;
+            ms.mode = mode;
+            ms.interpolation = Interpolation::Linear;
+            CameraSettings cs;
+            cs.angles = {30.0, 20.0, 0.0};
+            cs.projection = proj;
+            Camera cam = OrbitCamera(vol.WorldBounds(), cs, 64, 64);
+            FastMarchStats stats;
+            FastMarchOptions fo;
+            fo.stats = &stats;
+            ChannelImage fast = RenderChannelFast(vol, tf, ms, cam, fo);
+            ms.reference = true;
+            ChannelImage ref = RenderChannel(vol, tf, ms, cam);
+            const std::string what = std::string(RenderModeName(mode)) +
+                                     (proj == Projection::Perspective ? " persp" : " ortho");
+            EXPECT_TRUE(BitIdentical(ref, fast)) << what;
+            EXPECT_GT(stats.retries, 0u) << what;  // the failing guesses were exercised
+        }
+}
+
 TEST(MacrocellGrid, RangesIncludeTheHighApron) {
-    // 17 voxels per axis → base voxels 0…15 → cells [0, 8) and [8, 16), two per axis.
-    // Cell 0 covers voxels 0…8 (its apron is voxel 8), cell 1 covers 8…16.
-    Volume vol({17, 17, 17}, VoxelType::U16);
-    vol.SetValue(8, 3, 3, 1000);
-    vol.SetValue(16, 16, 16, 7);
+    // 2B + 1 voxels per axis → base voxels 0…2B − 1 → cells [0, B) and [B, 2B), two per
+    // axis. Cell 0 covers voxels 0…B (its apron is voxel B), cell 1 covers B…2B.
+    const int B = kMacrocellSize;
+    Volume vol({2 * B + 1, 2 * B + 1, 2 * B + 1}, VoxelType::U16);
+    vol.SetValue(B, 3, 3, 1000);
+    vol.SetValue(2 * B, 2 * B, 2 * B, 7);
     vol.ComputeRange();
     MacrocellGrid g = BuildMacrocellGrid(vol);
     ASSERT_EQ(g.cells, glm::ivec3(2));
@@ -265,8 +302,8 @@ TEST(MacrocellGrid, RangesIncludeTheHighApron) {
     EXPECT_EQ(g.range[g.Index(0, 1, 0)], glm::vec2(0.0f, 0.0f));
     EXPECT_EQ(g.range[g.Index(1, 1, 1)], glm::vec2(0.0f, 7.0f));
     EXPECT_EQ(MacrocellCount(1), 1);
-    EXPECT_EQ(MacrocellCount(9), 1);   // base voxels 0…7
-    EXPECT_EQ(MacrocellCount(10), 2);  // base voxel 8 starts the second cell
+    EXPECT_EQ(MacrocellCount(B + 1), 1);  // base voxels 0…B − 1
+    EXPECT_EQ(MacrocellCount(B + 2), 2);  // base voxel B starts the second cell
 }
 
 TEST(MacrocellGrid, ClassificationFollowsTheThresholds) {
