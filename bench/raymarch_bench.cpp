@@ -16,6 +16,7 @@
 
 #include "bench/bench_volume.h"
 #include "bench/fluoray_race.cpp"  // the race modes (one .cpp per bench program)
+#include "bench/plain_march.cpp"   // the sampling limit (Machine/PlainTrilinearMip)
 #include "core/parallel.h"
 #include "raymarch/fast_march.h"
 #include "raymarch/render.h"
@@ -165,6 +166,31 @@ void BM_StreamTriad(benchmark::State &state, int threads) {
     SetThreadCount(0);
 }
 
+// The sampling alone (bench/plain_march.h): every reference sample of the MIP frame,
+// trilinear, into a running maximum; the machine's limit for the marcher's gathers.
+void BM_PlainMip(benchmark::State &state, Projection projection, int threads) {
+    SetThreadCount(threads);
+    const Volume &vol = BenchVolume();
+    const MarchSettings ms = BenchMarchSettings(RenderMode::Mip);
+    const Camera cam = BenchCamera(vol, projection, gImage, gImage);
+    const PlainRays rays =
+        SetupPlainRays(CommitMarch(vol, BenchTransferFunction(RenderMode::Mip), ms, cam));
+    const int64_t chunks = int64_t(rays.n.size() / 16);
+    std::vector<double> sums(static_cast<size_t>(chunks), 0.0);
+    for (auto _ : state) {
+        ParallelFor(chunks, [&](int64_t k) {
+            sums[size_t(k)] = PlainMipU16(vol, rays, size_t(k) * 16, size_t(k + 1) * 16);
+        });
+        benchmark::DoNotOptimize(sums.data());
+    }
+    const double seconds = double(state.iterations());
+    state.counters["ms_per_frame"] = benchmark::Counter(
+        1e-3 * seconds, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+    state.counters["samples_per_s"] =
+        benchmark::Counter(rays.samples * seconds, benchmark::Counter::kIsRate);
+    SetThreadCount(0);
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
@@ -187,6 +213,15 @@ int main(int argc, char **argv) {
             ->Unit(benchmark::kMillisecond)
             ->UseRealTime();
     }
+    for (Projection proj : {Projection::Orthographic, Projection::Perspective})
+        for (int threads : {1, 2})
+            benchmark::RegisterBenchmark((std::string("Machine/PlainTrilinearMip/") +
+                                          (proj == Projection::Orthographic ? "ortho/" : "persp/") +
+                                          vol + "/threads:" + std::to_string(threads))
+                                             .c_str(),
+                                         BM_PlainMip, proj, threads)
+                ->Unit(benchmark::kMillisecond)
+                ->UseRealTime();
     for (int threads : {1, 2})
         benchmark::RegisterBenchmark(
             (std::string("BuildGrid/") + vol + "/threads:" + std::to_string(threads)).c_str(),
