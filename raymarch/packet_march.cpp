@@ -58,7 +58,7 @@ struct LaneState {
     HWY_ALIGN float bx[kLanes], by[kLanes], bz[kLanes];
     // MIP: v of the brightest sample, or below any v that could matter (see MarchLanes).
     HWY_ALIGN float vBest[kLanes];
-    // MIP: the speculative floor (MipGuess): cells whose bound is below it are skipped.
+    // MIP: the ray's guess (TileQueue): cells whose bound is below it are skipped.
     HWY_ALIGN float guess[kLanes];
     int pixel[kLanes];  // index in the tile's queue, −1 for an idle lane
     // Mesh surfaces: the ray's hits, the first not yet composited and its t (∞: none).
@@ -586,46 +586,44 @@ bool StartRay(const PacketFrame &f, const TileQueue &queue,
     const MarchContext &ctx = *f.march;
     const float inf = std::numeric_limits<float>::infinity();
     const TilePixels &tp = queue.tp;
-    {
-        const int x = tp.X(q), y = tp.Y(q);
-        const Ray ray = ctx.camera.GenerateRay(x + 0.5, y + 0.5);
-        const RaySetup r = SetupRay(ray, ctx);
-        const SurfaceHits *hits = tileHits ? &(*tileHits)[size_t(q)] : nullptr;
-        if (!r.hit) {
-            // (Only the surfaces, if any: IntegrateRay does just that for a miss.)
-            if (f.channels > 1)
-                WritePixel(out, x, y, IntegrateRayDepthGroup(ray, *f.group, hits));
-            else
-                WritePixel(out, x, y, hits ? IntegrateRay(ray, ctx, hits) : PixelResult{});
-            if (queue.phased) (*queue.done)[size_t(q)] = 0.0f;
-            return false;
-        }
-        s.pixel[l] = q;
-        s.hits[l] = hits;
-        s.nextHit[l] = 0;
-        s.tHit[l] = hits && !hits->Empty() ? hits->hits[0].t : inf;
-        s.ox[l] = r.oIndex.x, s.oy[l] = r.oIndex.y, s.oz[l] = r.oIndex.z;
-        s.dx[l] = r.dIndex.x, s.dy[l] = r.dIndex.y, s.dz[l] = r.dIndex.z;
-        bool ok = true;  // as CellWalk: no skipping for a direction this close to a face plane
-        float *inv[3] = {&s.ix[l], &s.iy[l], &s.iz[l]};
-        for (int a = 0; a < 3; ++a) {
-            float d = r.dIndex[a];
-            *inv[a] = d != 0.0f ? 1.0f / d : 0.0f;
-            if (d != 0.0f && !(std::fabs(*inv[a]) < 1e20f)) ok = false;
-        }
-        s.canSkip[l] = ok ? -1 : 0;
-        s.t0[l] = r.t0, s.dt[l] = r.dt;
-        s.depth0[l] = r.depth0, s.depthPerT[l] = r.depthPerT;
-        s.j[l] = 0, s.n[l] = r.samples;
-        s.c0[l] = s.c1[l] = s.c2[l] = s.c3[l] = 0.0f;
-        s.depth[l] = inf, s.surface[l] = inf;
-        s.best[l] = s.bestV[l] = s.bestT[l] = 0.0f;
-        s.bx[l] = s.by[l] = s.bz[l] = 0.0f;
-        // Before any maximum, v ≤ 0 gives t = 0 when ε = 0, which changes nothing.
-        s.vBest[l] = ctx.tf.tMin > 0.0f ? -inf : 0.0f;
-        s.guess[l] = guess;
-        return true;
+    const int x = tp.X(q), y = tp.Y(q);
+    const Ray ray = ctx.camera.GenerateRay(x + 0.5, y + 0.5);
+    const RaySetup r = SetupRay(ray, ctx);
+    const SurfaceHits *hits = tileHits ? &(*tileHits)[size_t(q)] : nullptr;
+    if (!r.hit) {
+        // (Only the surfaces, if any: IntegrateRay does just that for a miss.)
+        if (f.channels > 1)
+            WritePixel(out, x, y, IntegrateRayDepthGroup(ray, *f.group, hits));
+        else
+            WritePixel(out, x, y, hits ? IntegrateRay(ray, ctx, hits) : PixelResult{});
+        if (queue.phased) (*queue.done)[size_t(q)] = 0.0f;
+        return false;
     }
+    s.pixel[l] = q;
+    s.hits[l] = hits;
+    s.nextHit[l] = 0;
+    s.tHit[l] = hits && !hits->Empty() ? hits->hits[0].t : inf;
+    s.ox[l] = r.oIndex.x, s.oy[l] = r.oIndex.y, s.oz[l] = r.oIndex.z;
+    s.dx[l] = r.dIndex.x, s.dy[l] = r.dIndex.y, s.dz[l] = r.dIndex.z;
+    bool ok = true;  // as CellWalk: no skipping for a direction this close to a face plane
+    float *inv[3] = {&s.ix[l], &s.iy[l], &s.iz[l]};
+    for (int a = 0; a < 3; ++a) {
+        float d = r.dIndex[a];
+        *inv[a] = d != 0.0f ? 1.0f / d : 0.0f;
+        if (d != 0.0f && !(std::fabs(*inv[a]) < 1e20f)) ok = false;
+    }
+    s.canSkip[l] = ok ? -1 : 0;
+    s.t0[l] = r.t0, s.dt[l] = r.dt;
+    s.depth0[l] = r.depth0, s.depthPerT[l] = r.depthPerT;
+    s.j[l] = 0, s.n[l] = r.samples;
+    s.c0[l] = s.c1[l] = s.c2[l] = s.c3[l] = 0.0f;
+    s.depth[l] = inf, s.surface[l] = inf;
+    s.best[l] = s.bestV[l] = s.bestT[l] = 0.0f;
+    s.bx[l] = s.by[l] = s.bz[l] = 0.0f;
+    // Before any maximum, v ≤ 0 gives t = 0 when ε = 0, which changes nothing.
+    s.vBest[l] = ctx.tf.tMin > 0.0f ? -inf : 0.0f;
+    s.guess[l] = guess;
+    return true;
 }
 
 // Puts the next ray of the queue that meets the volume into lane l (rays that miss are
