@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/pow.h"
 #include "raymarch/mip_attribute.h"
 #include "raymarch/ray_setup.h"
 #include "raymarch/surface_hits.h"
@@ -9,7 +10,9 @@
 namespace fluoray {
 
 float HeadlightShading(float lambda, float a, float ns) {
-    float p = 0.3f + 0.7f * lambda + std::pow(lambda, ns);  // ks = 1
+    // λ^ns as a GPU's pow computes it (exp2(ns·log2 λ), core/pow.h), so the SIMD marcher
+    // can evaluate it lane for lane to the same bit.
+    float p = 0.3f + 0.7f * lambda + PowF(lambda, ns);  // ks = 1
     return a < 1.0f ? a * p + 1.0f - a : (a - 1.0f) * lambda + (2.0f - a) * p;
 }
 

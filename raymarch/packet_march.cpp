@@ -45,6 +45,7 @@ constexpr float kFaceMargin = 1.0f / 64.0f;
 // The rays in flight, one plane per quantity.
 struct LaneState {
     HWY_ALIGN float ox[kLanes], oy[kLanes], oz[kLanes];  // origin, index space
+    HWY_ALIGN float wx[kLanes], wy[kLanes], wz[kLanes];  // direction, world space (shading)
     HWY_ALIGN float dx[kLanes], dy[kLanes], dz[kLanes];  // direction, index space
     HWY_ALIGN float ix[kLanes], iy[kLanes], iz[kLanes];  // 1/d (0 where d = 0)
     HWY_ALIGN float t0[kLanes], dt[kLanes];
@@ -74,6 +75,7 @@ struct Constants {
     VI baseMaxX, baseMaxY, baseMaxZ, nearMaxX, nearMaxY, nearMaxZ, strideY, strideZ;
     VI cellsX, cellsY, lastX, lastY, lastZ;
     VF earlyTermination, tBoundMax;
+    VF spacingX, spacingY, spacingZ, stepZ;  // DVR shading: the gradient's constants
 };
 
 // Channel ch's constants (depth groups: ch > 0 from groupMarch/groupView).
@@ -104,6 +106,8 @@ Constants MakeConstants(const PacketFrame &f, int ch) {
     c.lastZ = hn::Set(di, f.cells.z - 1);
     c.earlyTermination = hn::Set(df, f.march->settings.earlyTermination);
     c.tBoundMax = hn::Set(df, f.tBoundMax);
+    c.spacingX = hn::Set(df, march.spacing.x), c.spacingY = hn::Set(df, march.spacing.y);
+    c.spacingZ = hn::Set(df, march.spacing.z), c.stepZ = hn::Set(df, march.gradientStepZ);
     return c;
 }
 
@@ -294,8 +298,48 @@ struct Packet {
 
     // DVR: one channel's sample value x composited onto the lanes in `live` (the
     // reference's loop body: thresholds, curve, colour, surface depth, "over", depth).
+    // DVR shading (IntegrateDvr's): the headlight factor of the central-difference gradient
+    // at p, per lane; 1 where the neighbourhood is flat (no normal: left unshaded).
+    HWY_NOINLINE VF HeadlightVec(VF px, VF py, VF pz) const {
+        const DF df;
+        auto sample = [&](VF x, VF y, VF z) {
+            if (!linear)
+                return SampleNearestVec(fetch, x, y, z, c.nearMaxX, c.nearMaxY, c.nearMaxZ,
+                                        c.strideY, c.strideZ);
+            VF qx, qy, qz;
+            VI ix, iy, iz;
+            ClampAxisVec(x, c.hiX, c.baseMaxX, &qx, &ix);
+            ClampAxisVec(y, c.hiY, c.baseMaxY, &qy, &iy);
+            ClampAxisVec(z, c.hiZ, c.baseMaxZ, &qz, &iz);
+            return SampleLinearVec(fetch, qx, qy, qz, ix, iy, iz, c.strideY, c.strideZ);
+        };
+        // CentralDifference (raymarch/integrator.h), then n = Δ·spacing (glm's operations:
+        // p ± (1, 0, 0) leaves y and z as they are, since y − 0 = y).
+        const VF gx = hn::Sub(sample(hn::Sub(px, one), py, pz), sample(hn::Add(px, one), py, pz));
+        const VF gy = hn::Sub(sample(px, hn::Sub(py, one), pz), sample(px, hn::Add(py, one), pz));
+        const VF gz =
+            hn::Sub(sample(px, py, hn::Sub(pz, c.stepZ)), sample(px, py, hn::Add(pz, c.stepZ)));
+        const VF nx = hn::Mul(gx, c.spacingX), ny = hn::Mul(gy, c.spacingY),
+                 nz = hn::Mul(gz, c.spacingZ);
+        const VF len =
+            hn::Sqrt(hn::Add(hn::Add(hn::Mul(nx, nx), hn::Mul(ny, ny)), hn::Mul(nz, nz)));
+        const VF dot = hn::Add(hn::Add(hn::Mul(hn::Load(df, s.wx), hn::Div(nx, len)),
+                                       hn::Mul(hn::Load(df, s.wy), hn::Div(ny, len))),
+                               hn::Mul(hn::Load(df, s.wz), hn::Div(nz, len)));
+        const VF lambda = hn::Abs(dot);
+        // HeadlightShading (raymarch/integrator.cpp), ks = 1.
+        const float a = f.march->shadingAmbient;
+        const VF av = hn::Set(df, a);
+        const VF pp = hn::Add(hn::Add(hn::Set(df, 0.3f), hn::Mul(hn::Set(df, 0.7f), lambda)),
+                              PowVec(df, lambda, f.march->shadingSpecular));
+        const VF shade = a < 1.0f ? hn::Sub(hn::Add(hn::Mul(av, pp), one), av)
+                                  : hn::Add(hn::Mul(hn::Set(df, a - 1.0f), lambda),
+                                            hn::Mul(hn::Set(df, 2.0f - a), pp));
+        return hn::IfThenElse(hn::Gt(len, hn::Zero(df)), shade, one);
+    }
+
     HWY_INLINE void CompositeDvr(const Constants &cc, const TransferFunctionConstants &tfc, VF x,
-                                 VF here, MF live) {
+                                 VF here, MF live, const VF *p = nullptr) {
         const DF df;
         VF v;
         const MF pass = hn::And(ThresholdVec(tfc, cc, x, &v), live);
@@ -303,6 +347,10 @@ struct Packet {
         const VF tt = CurveVec(tfc, cc, v);
         VF r, g, b, a;
         ColorVec(tfc, cc, tt, &r, &g, &b, &a);
+        if (p) {  // shading (channel 0 only: depth groups do not take it)
+            const VF k = HeadlightVec(p[0], p[1], p[2]);
+            r = hn::Mul(r, k), g = hn::Mul(g, k), b = hn::Mul(b, k);
+        }
         if (wantSurface) {
             MF first = hn::And(hn::And(pass, hn::Eq(surface, inf)),
                                hn::Ge(hn::Mul(hn::Mul(tt, tt), cc.alpha), hn::Set(df, 0.05f)));
@@ -397,7 +445,8 @@ struct Packet {
                 if (counting) taken += hn::CountTrue(di, live);
                 const VF here = hn::Add(depth0, hn::Mul(t, depthPerT));
                 const MF liveF = hn::RebindMask(df, live);
-                CompositeDvr(c, tf, x, here, liveF);
+                const VF p[3] = {px, py, pz};
+                CompositeDvr(c, tf, x, here, liveF, f.march->shading ? p : nullptr);
                 // Depth groups: the other channels at the same position, in list order.
                 for (int ch = 1; ch < f.channels; ++ch) {
                     const Fetch<T> more{static_cast<decltype(Fetch<T>::base)>(f.groupView[ch].data),
@@ -605,6 +654,7 @@ bool StartRay(const PacketFrame &f, const TileQueue &queue,
     s.tHit[l] = hits && !hits->Empty() ? hits->hits[0].t : inf;
     s.ox[l] = r.oIndex.x, s.oy[l] = r.oIndex.y, s.oz[l] = r.oIndex.z;
     s.dx[l] = r.dIndex.x, s.dy[l] = r.dIndex.y, s.dz[l] = r.dIndex.z;
+    s.wx[l] = ray.d.x, s.wy[l] = ray.d.y, s.wz[l] = ray.d.z;
     bool ok = true;  // as CellWalk: no skipping for a direction this close to a face plane
     float *inv[3] = {&s.ix[l], &s.iy[l], &s.iz[l]};
     for (int a = 0; a < 3; ++a) {
@@ -641,6 +691,7 @@ void Refill(const PacketFrame &f, const TileQueue &queue, const std::vector<Surf
     s.tHit[l] = std::numeric_limits<float>::infinity();
     s.j[l] = s.n[l] = 0;
     s.ox[l] = s.oy[l] = s.oz[l] = s.dx[l] = s.dy[l] = s.dz[l] = 0.0f;
+    s.wx[l] = s.wy[l] = s.wz[l] = 0.0f;
     s.ix[l] = s.iy[l] = s.iz[l] = 0.0f;
     s.t0[l] = 0.0f, s.dt[l] = 1.0f;
     s.canSkip[l] = 0;
@@ -742,7 +793,7 @@ bool PacketMarchSupports(const MarchContext &ctx, const VoxelView &view, bool su
     if (!SimdSampleSupports(view)) return false;
     if (surfaces && ctx.settings.mode != RenderMode::Dvr) return false;
     if (ctx.settings.mode == RenderMode::Dvr)
-        return !ctx.tf.solid && !ctx.shading && ctx.tf.boundary == 0.0f && ctx.settings.fog == 0.0f;
+        return !ctx.tf.solid && ctx.tf.boundary == 0.0f && ctx.settings.fog == 0.0f;
     return true;
 }
 
@@ -765,7 +816,7 @@ ChannelImage RenderDepthGroupPacket(const std::vector<MarchContext> &contexts,
         view.bytes = v.bytes.size();
         view.normScale = ctx.tf.normScale, view.normBias = ctx.tf.normBias;
         view.interpolation = ctx.settings.interpolation;
-        if (v.VoxelCount() == 0 || ctx.settings.mode != RenderMode::Dvr ||
+        if (v.VoxelCount() == 0 || ctx.settings.mode != RenderMode::Dvr || ctx.shading ||
             v.type != c0.volume->type || v.size != c0.volume->size ||
             !PacketMarchSupports(ctx, view, meshes))
             return ChannelImage{};

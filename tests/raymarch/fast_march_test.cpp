@@ -110,6 +110,16 @@ std::vector<Scene> Scenes() {
         tf.shading = true, tf.boundary = 0.05f, tf.lowShading = 0.6f;
         ms.surfaceDepth = true;
     });
+    // Shading alone goes through the packets: ambient a' = 0.5 (the a' < 1 branch) with
+    // the specular power 10, and a' = 1.4 with power 0 and FluoRender's gradient z step.
+    add("dvr-shading", [](TransferFunction &tf, MarchSettings &ms) {
+        tf.shading = true, tf.lowShading = 1.5f;
+        ms.surfaceDepth = true;
+    });
+    add("dvr-shading-power0-zstep", [](TransferFunction &tf, MarchSettings &ms) {
+        tf.shading = true, tf.lowShading = 0.6f, tf.highShading = 0.0f, tf.gamma3d = 1.3f;
+        ms.fluorenderGradient = true;
+    });
     add("dvr-fog-clip-transparent", [](TransferFunction &tf, MarchSettings &ms) {
         ms.fog = 0.7f, tf.transparent = true, tf.offset = 0.6f;
         ms.clip = Box{glm::vec3(0.1f, 0.2f, 0.0f), glm::vec3(0.9f, 0.7f, 0.8f)};
