@@ -75,7 +75,7 @@ struct Constants {
     VI baseMaxX, baseMaxY, baseMaxZ, nearMaxX, nearMaxY, nearMaxZ, strideY, strideZ;
     VI cellsX, cellsY, lastX, lastY, lastZ;
     VF earlyTermination, tBoundMax;
-    VF spacingX, spacingY, spacingZ, stepZ;  // DVR shading: the gradient's constants
+    VF spacingX, spacingY, spacingZ, stepZ, gradientScale;  // DVR: the gradient's constants
 };
 
 // Channel ch's constants (depth groups: ch > 0 from groupMarch/groupView).
@@ -108,6 +108,7 @@ Constants MakeConstants(const PacketFrame &f, int ch) {
     c.tBoundMax = hn::Set(df, f.tBoundMax);
     c.spacingX = hn::Set(df, march.spacing.x), c.spacingY = hn::Set(df, march.spacing.y);
     c.spacingZ = hn::Set(df, march.spacing.z), c.stepZ = hn::Set(df, march.gradientStepZ);
+    c.gradientScale = hn::Set(df, march.gradientScale);
     return c;
 }
 
@@ -122,8 +123,9 @@ HWY_INLINE MF ThresholdVec(const TransferFunctionConstants &tf, const Constants 
     return hn::Not(reject);
 }
 
-// Steps 3–5 (no boundary term): the curve value t of the scaled value v.
-HWY_INLINE VF CurveVec(const TransferFunctionConstants &tf, const Constants &c, VF u) {
+// Steps 3–5: the curve value t of the scaled value v; g, the gradient magnitude, is read
+// only with a boundary term (step 4).
+HWY_INLINE VF CurveVec(const TransferFunctionConstants &tf, const Constants &c, VF u, VF g) {
     const DF df;
     if (tf.w > 0.0f) {
         VF rampLo = hn::Mul(u, hn::Div(hn::Add(hn::Sub(u, c.lo), c.w), c.w));
@@ -136,6 +138,12 @@ HWY_INLINE VF CurveVec(const TransferFunctionConstants &tf, const Constants &c, 
         u = ramped;
     }
     // Clamp of core/math.h: v < lo ? lo : (v > hi ? hi : v).
+    auto clamp = [](VF v, VF lo, VF hi) {
+        return hn::IfThenElse(hn::Lt(v, lo), lo, hn::IfThenElse(hn::Gt(v, hi), hi, v));
+    };
+    if (tf.boundary > 0.0f)
+        u = hn::Mul(u, clamp(hn::Div(g, hn::Set(df, tf.boundary)), hn::Zero(df),
+                             hn::Set(df, 1.0f + 10.0f * tf.boundary)));
     VF q = hn::Div(u, c.offset);
     q = hn::IfThenElse(hn::Lt(q, c.tMin), c.tMin, hn::IfThenElse(hn::Gt(q, c.tMax), c.tMax, q));
     return PowVec(df, q, tf.e);
@@ -298,10 +306,9 @@ struct Packet {
 
     // DVR: one channel's sample value x composited onto the lanes in `live` (the
     // reference's loop body: thresholds, curve, colour, surface depth, "over", depth).
-    // DVR shading (IntegrateDvr's): the headlight factor of the central-difference gradient
-    // at p, per lane; 1 where the neighbourhood is flat (no normal: left unshaded).
-    HWY_NOINLINE VF HeadlightVec(VF px, VF py, VF pz) const {
-        const DF df;
+    // DVR shading and boundary (IntegrateDvr's): CentralDifference (raymarch/integrator.h)
+    // at p, per lane (glm's operations: p ± (1, 0, 0) leaves y and z as they are).
+    HWY_NOINLINE void GradientVec(VF px, VF py, VF pz, VF *gx, VF *gy, VF *gz) const {
         auto sample = [&](VF x, VF y, VF z) {
             if (!linear)
                 return SampleNearestVec(fetch, x, y, z, c.nearMaxX, c.nearMaxY, c.nearMaxZ,
@@ -313,12 +320,15 @@ struct Packet {
             ClampAxisVec(z, c.hiZ, c.baseMaxZ, &qz, &iz);
             return SampleLinearVec(fetch, qx, qy, qz, ix, iy, iz, c.strideY, c.strideZ);
         };
-        // CentralDifference (raymarch/integrator.h), then n = Δ·spacing (glm's operations:
-        // p ± (1, 0, 0) leaves y and z as they are, since y − 0 = y).
-        const VF gx = hn::Sub(sample(hn::Sub(px, one), py, pz), sample(hn::Add(px, one), py, pz));
-        const VF gy = hn::Sub(sample(px, hn::Sub(py, one), pz), sample(px, hn::Add(py, one), pz));
-        const VF gz =
-            hn::Sub(sample(px, py, hn::Sub(pz, c.stepZ)), sample(px, py, hn::Add(pz, c.stepZ)));
+        *gx = hn::Sub(sample(hn::Sub(px, one), py, pz), sample(hn::Add(px, one), py, pz));
+        *gy = hn::Sub(sample(px, hn::Sub(py, one), pz), sample(px, hn::Add(py, one), pz));
+        *gz = hn::Sub(sample(px, py, hn::Sub(pz, c.stepZ)), sample(px, py, hn::Add(pz, c.stepZ)));
+    }
+
+    // DVR shading: the headlight factor of the gradient, per lane; 1 where the
+    // neighbourhood is flat (no normal: left unshaded).
+    HWY_INLINE VF HeadlightVec(VF gx, VF gy, VF gz) const {
+        const DF df;
         const VF nx = hn::Mul(gx, c.spacingX), ny = hn::Mul(gy, c.spacingY),
                  nz = hn::Mul(gz, c.spacingZ);
         const VF len =
@@ -344,11 +354,20 @@ struct Packet {
         VF v;
         const MF pass = hn::And(ThresholdVec(tfc, cc, x, &v), live);
         if (hn::AllFalse(df, pass)) return;  // every sample rejected
-        const VF tt = CurveVec(tfc, cc, v);
+        // The gradient, for shading or the boundary term (channel 0 only: depth groups take
+        // neither).
+        VF gx = hn::Zero(df), gy = gx, gz = gx, gm = gx;
+        if (p) {
+            GradientVec(p[0], p[1], p[2], &gx, &gy, &gz);
+            gm = hn::Mul(
+                cc.gradientScale,
+                hn::Sqrt(hn::Add(hn::Add(hn::Mul(gx, gx), hn::Mul(gy, gy)), hn::Mul(gz, gz))));
+        }
+        const VF tt = CurveVec(tfc, cc, v, gm);
         VF r, g, b, a;
         ColorVec(tfc, cc, tt, &r, &g, &b, &a);
-        if (p) {  // shading (channel 0 only: depth groups do not take it)
-            const VF k = HeadlightVec(p[0], p[1], p[2]);
+        if (p && f.march->shading) {
+            const VF k = HeadlightVec(gx, gy, gz);
             r = hn::Mul(r, k), g = hn::Mul(g, k), b = hn::Mul(b, k);
         }
         if (wantSurface) {
@@ -446,7 +465,7 @@ struct Packet {
                 const VF here = hn::Add(depth0, hn::Mul(t, depthPerT));
                 const MF liveF = hn::RebindMask(df, live);
                 const VF p[3] = {px, py, pz};
-                CompositeDvr(c, tf, x, here, liveF, f.march->shading ? p : nullptr);
+                CompositeDvr(c, tf, x, here, liveF, f.march->needGradient ? p : nullptr);
                 // Depth groups: the other channels at the same position, in list order.
                 for (int ch = 1; ch < f.channels; ++ch) {
                     const Fetch<T> more{static_cast<decltype(Fetch<T>::base)>(f.groupView[ch].data),
@@ -465,8 +484,8 @@ struct Packet {
             if (counting) taken += hn::CountTrue(di, live);
             VF v;
             const MF pass = hn::And(ThresholdVec(tf, c, x, &v), hn::RebindMask(df, live));
-            if (!hn::AllFalse(df, pass)) {  // (else every sample was rejected)
-                const VF tt = CurveVec(tf, c, v);
+            if (!hn::AllFalse(df, pass)) {                       // (else every sample was rejected)
+                const VF tt = CurveVec(tf, c, v, hn::Zero(df));  // (MIP: no boundary term)
                 VF r, g, b, a;
                 ColorVec(tf, c, tt, &r, &g, &b, &a);
                 const VF here = hn::Add(depth0, hn::Mul(t, depthPerT));
@@ -792,8 +811,7 @@ HWY_EXPORT(PowRow);
 bool PacketMarchSupports(const MarchContext &ctx, const VoxelView &view, bool surfaces) {
     if (!SimdSampleSupports(view)) return false;
     if (surfaces && ctx.settings.mode != RenderMode::Dvr) return false;
-    if (ctx.settings.mode == RenderMode::Dvr)
-        return !ctx.tf.solid && ctx.tf.boundary == 0.0f && ctx.settings.fog == 0.0f;
+    if (ctx.settings.mode == RenderMode::Dvr) return !ctx.tf.solid && ctx.settings.fog == 0.0f;
     return true;
 }
 
@@ -816,7 +834,7 @@ ChannelImage RenderDepthGroupPacket(const std::vector<MarchContext> &contexts,
         view.bytes = v.bytes.size();
         view.normScale = ctx.tf.normScale, view.normBias = ctx.tf.normBias;
         view.interpolation = ctx.settings.interpolation;
-        if (v.VoxelCount() == 0 || ctx.settings.mode != RenderMode::Dvr || ctx.shading ||
+        if (v.VoxelCount() == 0 || ctx.settings.mode != RenderMode::Dvr || ctx.needGradient ||
             v.type != c0.volume->type || v.size != c0.volume->size ||
             !PacketMarchSupports(ctx, view, meshes))
             return ChannelImage{};

@@ -120,6 +120,9 @@ std::vector<Scene> Scenes() {
         tf.shading = true, tf.lowShading = 0.6f, tf.highShading = 0.0f, tf.gamma3d = 1.3f;
         ms.fluorenderGradient = true;
     });
+    // The boundary term after the soft ramp (step 3, then step 4), without shading.
+    add("dvr-boundary-soft",
+        [](TransferFunction &tf, MarchSettings &) { tf.boundary = 0.08f, tf.softness = 0.06f; });
     add("dvr-fog-clip-transparent", [](TransferFunction &tf, MarchSettings &ms) {
         ms.fog = 0.7f, tf.transparent = true, tf.offset = 0.6f;
         ms.clip = Box{glm::vec3(0.1f, 0.2f, 0.0f), glm::vec3(0.9f, 0.7f, 0.8f)};
