@@ -119,10 +119,12 @@ int RaceRender(const std::string &dir, RenderMode mode, Projection proj, int fra
     // 2. The grid once (VTK keeps its min/max volume across frames too), then frames.
     TransferFunction tf = BenchTransferFunction(mode);
     // FLUORAY_RACE_SHADING=1: DVR with headlight shading, FLUORAY_RACE_BOUNDARY=b: with
-    // the boundary term (not race rows: VTK has neither model), for timing those paths.
+    // the boundary term, FLUORAY_RACE_FOG=f: with fog (not race rows: VTK has none of these
+    // models), for timing those paths.
     if (const char *e = std::getenv("FLUORAY_RACE_SHADING")) tf.shading = std::atoi(e) != 0;
     if (const char *e = std::getenv("FLUORAY_RACE_BOUNDARY")) tf.boundary = float(std::atof(e));
     MarchSettings ms = BenchMarchSettings(mode);
+    if (const char *e = std::getenv("FLUORAY_RACE_FOG")) ms.fog = float(std::atof(e));
     ms.reference = reference;
     // FLUORAY_RACE_IMAGE: another image side, for quick profiling (the race uses 1024).
     int side = kRaceImage;

@@ -41,24 +41,9 @@ inline float SplitMantissa(float x, int32_t *k) {
     return m * (high ? 0.5f : 1.0f);  // exact
 }
 
-// The method above for e > 0 (no e = 1 shortcut).
-inline float PowPositive(float x, float e) {
-    int32_t k;
-    const float m = SplitMantissa(x, &k);
-    // ln(1 + f), f ∈ [−0.293, 0.415]: f − f²/2 + f³·P(f).
-    const float f = m - 1.0f, f2 = f * f;
-    float p = 7.0376836292e-2f;
-    p = p * f + -1.1514610310e-1f;
-    p = p * f + 1.1676998740e-1f;
-    p = p * f + -1.2420140846e-1f;
-    p = p * f + 1.4249322787e-1f;
-    p = p * f + -1.6668057665e-1f;
-    p = p * f + 2.0000714765e-1f;
-    p = p * f + -2.4999993993e-1f;
-    p = p * f + 3.3333331174e-1f;
-    const float lnm = f + (f * f2 * p - 0.5f * f2);
-    float y = e * (float(k) + lnm * 1.44269504089f);
-    y = std::min(std::max(y, -160.0f), 160.0f);  // past float's range either way
+// 2^y for y already clamped to [−160, 160] (past float's range either way): PowPositive's
+// second half.
+inline float Exp2Clamped(float y) {
     // 2^y = 2^n·e^(r ln 2), n = round(y) by the 1.5·2^23 trick.
     constexpr float kMagic = 12582912.0f;
     const float t = y + kMagic;
@@ -77,10 +62,37 @@ inline float PowPositive(float x, float e) {
     const int32_t n1 = ni >> 1, n2 = ni - n1;
     const float scale1 = std::bit_cast<float>(uint32_t(n1 + 127) << 23);
     const float scale2 = std::bit_cast<float>(uint32_t(n2 + 127) << 23);
-    float r = (q * scale1) * scale2;
+    return (q * scale1) * scale2;
+}
+
+// The method above for e > 0 (no e = 1 shortcut).
+inline float PowPositive(float x, float e) {
+    int32_t k;
+    const float m = SplitMantissa(x, &k);
+    // ln(1 + f), f ∈ [−0.293, 0.415]: f − f²/2 + f³·P(f).
+    const float f = m - 1.0f, f2 = f * f;
+    float p = 7.0376836292e-2f;
+    p = p * f + -1.1514610310e-1f;
+    p = p * f + 1.1676998740e-1f;
+    p = p * f + -1.2420140846e-1f;
+    p = p * f + 1.4249322787e-1f;
+    p = p * f + -1.6668057665e-1f;
+    p = p * f + 2.0000714765e-1f;
+    p = p * f + -2.4999993993e-1f;
+    p = p * f + 3.3333331174e-1f;
+    const float lnm = f + (f * f2 * p - 0.5f * f2);
+    float y = e * (float(k) + lnm * 1.44269504089f);
+    y = std::min(std::max(y, -160.0f), 160.0f);  // past float's range either way
+    float r = Exp2Clamped(y);
     const float special = x == 0.0f ? 0.0f : std::numeric_limits<float>::quiet_NaN();
     r = x == std::numeric_limits<float>::infinity() ? x : r;
     return x > 0.0f ? r : special;
+}
+
+// e^x as a GPU evaluates it, exp2(x·log2 e), for x in [−110, 110] (the fog's range is
+// [−6.25, 0]); relative error a few float ulps.
+inline float ExpF(float x) {
+    return Exp2Clamped(std::min(std::max(x * 1.44269504089f, -160.0f), 160.0f));
 }
 
 // x^e, exact (and free) for e = 1.

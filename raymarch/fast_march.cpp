@@ -41,13 +41,6 @@ struct TileStats {
 // t = (face − o)/d, so no skipped sample lies in another cell.
 constexpr float kFaceMargin = 1.0f / 64.0f;
 
-float Fog(const MarchContext &ctx, float depth) {
-    if (ctx.fogFold) depth = std::fabs(depth - ctx.fogEye);
-    float z = Saturate((depth - ctx.fogStart) / (ctx.fogEnd - ctx.fogStart));
-    float f = 1.0f - std::exp(-(2.5f * z) * (2.5f * z));
-    return f * ctx.settings.fog;
-}
-
 // The walk of one ray over the macrocell grid: an incremental 3D DDA (Amanatides–Woo).
 // Per axis it keeps the ray's cell and the t of the faces it entered by (tPrev, −∞ for
 // the first and last cells, which extend to infinity) and leaves by (tNext, +∞). The

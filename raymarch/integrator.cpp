@@ -87,14 +87,15 @@ MarchContext CommitMarch(const Volume &volume, const TransferFunction &tfIn,
     return ctx;
 }
 
-namespace {
-
 float Fog(const MarchContext &ctx, float depth) {
     if (ctx.fogFold) depth = std::fabs(depth - ctx.fogEye);
     float z = Saturate((depth - ctx.fogStart) / (ctx.fogEnd - ctx.fogStart));
-    float f = 1.0f - std::exp(-(2.5f * z) * (2.5f * z));
+    // e^x as a GPU's exp (core/pow.h ExpF), so the SIMD marcher matches it to the bit.
+    float f = 1.0f - ExpF(-(2.5f * z) * (2.5f * z));
     return f * ctx.settings.fog;
 }
+
+namespace {
 
 template <typename T>
 PixelResult IntegrateDvr(const Ray &ray, const MarchContext &ctx, const RaySetup &r,

@@ -89,4 +89,9 @@ bool CompositeSurfaceHits(const SurfaceHits *hits, size_t *next, float tLimit,
 // [C] headlight shading factor S (spec section 2) for λ = |l·n|.
 float HeadlightShading(float lambda, float ambient, float specular);
 
+// The fog fraction at eye depth `depth` (spec section 1, [C]): fog·(1 − e^(−(2.5z)²)), z the
+// depth's place in the fog ramp (MarchContext::fogFold…fogEnd); colours are scaled by
+// 1 − Fog.
+float Fog(const MarchContext &ctx, float depth);
+
 }  // namespace fluoray

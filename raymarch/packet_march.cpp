@@ -348,6 +348,19 @@ struct Packet {
         return hn::IfThenElse(hn::Gt(len, hn::Zero(df)), shade, one);
     }
 
+    // DVR fog (raymarch/integrator.h Fog) at eye depth d, per lane.
+    HWY_INLINE VF FogVec(VF d) const {
+        const DF df;
+        const MarchContext &m = *f.march;
+        if (m.fogFold) d = hn::Abs(hn::Sub(d, hn::Set(df, m.fogEye)));
+        VF z = hn::Div(hn::Sub(d, hn::Set(df, m.fogStart)), hn::Set(df, m.fogEnd - m.fogStart));
+        z = hn::IfThenElse(hn::Lt(z, hn::Zero(df)), hn::Zero(df),
+                           hn::IfThenElse(hn::Gt(z, one), one, z));  // Saturate
+        const VF a = hn::Mul(hn::Set(df, 2.5f), z);
+        const VF fog = hn::Sub(one, ExpVec(df, hn::Mul(hn::Neg(a), a)));
+        return hn::Mul(fog, hn::Set(df, m.settings.fog));
+    }
+
     HWY_INLINE void CompositeDvr(const Constants &cc, const TransferFunctionConstants &tfc, VF x,
                                  VF here, MF live, const VF *p = nullptr) {
         const DF df;
@@ -357,7 +370,7 @@ struct Packet {
         // The gradient, for shading or the boundary term (channel 0 only: depth groups take
         // neither).
         VF gx = hn::Zero(df), gy = gx, gz = gx, gm = gx;
-        if (p) {
+        if (p && f.march->needGradient) {
             GradientVec(p[0], p[1], p[2], &gx, &gy, &gz);
             gm = hn::Mul(
                 cc.gradientScale,
@@ -368,6 +381,10 @@ struct Packet {
         ColorVec(tfc, cc, tt, &r, &g, &b, &a);
         if (p && f.march->shading) {
             const VF k = HeadlightVec(gx, gy, gz);
+            r = hn::Mul(r, k), g = hn::Mul(g, k), b = hn::Mul(b, k);
+        }
+        if (p && f.march->settings.fog > 0.0f) {  // (channel 0 only, as the gradient)
+            const VF k = hn::Sub(one, FogVec(here));
             r = hn::Mul(r, k), g = hn::Mul(g, k), b = hn::Mul(b, k);
         }
         if (wantSurface) {
@@ -465,7 +482,8 @@ struct Packet {
                 const VF here = hn::Add(depth0, hn::Mul(t, depthPerT));
                 const MF liveF = hn::RebindMask(df, live);
                 const VF p[3] = {px, py, pz};
-                CompositeDvr(c, tf, x, here, liveF, f.march->needGradient ? p : nullptr);
+                const bool extras = f.march->needGradient || f.march->settings.fog > 0.0f;
+                CompositeDvr(c, tf, x, here, liveF, extras ? p : nullptr);
                 // Depth groups: the other channels at the same position, in list order.
                 for (int ch = 1; ch < f.channels; ++ch) {
                     const Fetch<T> more{static_cast<decltype(Fetch<T>::base)>(f.groupView[ch].data),
@@ -811,7 +829,7 @@ HWY_EXPORT(PowRow);
 bool PacketMarchSupports(const MarchContext &ctx, const VoxelView &view, bool surfaces) {
     if (!SimdSampleSupports(view)) return false;
     if (surfaces && ctx.settings.mode != RenderMode::Dvr) return false;
-    if (ctx.settings.mode == RenderMode::Dvr) return !ctx.tf.solid && ctx.settings.fog == 0.0f;
+    if (ctx.settings.mode == RenderMode::Dvr) return !ctx.tf.solid;
     return true;
 }
 
@@ -835,7 +853,7 @@ ChannelImage RenderDepthGroupPacket(const std::vector<MarchContext> &contexts,
         view.normScale = ctx.tf.normScale, view.normBias = ctx.tf.normBias;
         view.interpolation = ctx.settings.interpolation;
         if (v.VoxelCount() == 0 || ctx.settings.mode != RenderMode::Dvr || ctx.needGradient ||
-            v.type != c0.volume->type || v.size != c0.volume->size ||
+            ctx.settings.fog > 0.0f || v.type != c0.volume->type || v.size != c0.volume->size ||
             !PacketMarchSupports(ctx, view, meshes))
             return ChannelImage{};
     }

@@ -1,5 +1,5 @@
-// The packet marcher: the fast marcher's inner engine for the common cases (DVR, with or
-// without shading and boundary, without fog; MIP and colour-mapped MIP), one ray per SIMD lane
+// The packet marcher: the fast marcher's inner engine for every mode but solid DVR (DVR
+// with or without shading, boundary and fog; MIP and colour-mapped MIP), one ray per SIMD lane
 // (16 on AVX-512), every lane one sample per step. Lanes are refilled from the tile's
 // pixel queue as their rays end, so a vector stays full however long each ray is.
 //
@@ -66,8 +66,8 @@ struct PacketStats {
     uint64_t retries = 0;       // MIP rays marched again after a failed guess
 };
 
-// True for DVR without fog or solid mode (shading and boundary extraction included), with
-// or without mesh surfaces (depth groups: without shading or boundary), and for MIP and
+// True for DVR but solid mode (shading, boundary extraction and fog included), with or
+// without mesh surfaces (depth groups: without shading, boundary or fog), and for MIP and
 // colour-mapped MIP (any attribute) without surfaces, on volumes the SIMD kernel reads
 // (simd_sample.h).
 bool PacketMarchSupports(const MarchContext &ctx, const VoxelView &view, bool surfaces);

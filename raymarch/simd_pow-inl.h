@@ -22,6 +22,39 @@ namespace fluoray {
 namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
+// Exp2Clamped(y) per lane.
+template <class DF>
+HWY_INLINE hn::Vec<DF> Exp2ClampedVec(DF df, hn::Vec<DF> y) {
+    using VF = hn::Vec<DF>;
+    const hn::RebindToSigned<DF> di;
+    const VF one = hn::Set(df, 1.0f);
+    const VF magic = hn::Set(df, 12582912.0f);
+    const VF t = hn::Add(y, magic);
+    const VF n = hn::Sub(t, magic);
+    const VF z = hn::Mul(hn::Sub(y, n), hn::Set(df, 0.693147180560f));
+    VF q = hn::Set(df, 1.0f / 5040.0f);
+    q = hn::Add(hn::Mul(q, z), hn::Set(df, 1.0f / 720.0f));
+    q = hn::Add(hn::Mul(q, z), hn::Set(df, 1.0f / 120.0f));
+    q = hn::Add(hn::Mul(q, z), hn::Set(df, 1.0f / 24.0f));
+    q = hn::Add(hn::Mul(q, z), hn::Set(df, 1.0f / 6.0f));
+    q = hn::Add(hn::Mul(q, z), hn::Set(df, 0.5f));
+    q = hn::Add(hn::Mul(q, z), one);
+    q = hn::Add(hn::Mul(q, z), one);
+    const auto ni = hn::ConvertTo(di, n);
+    const auto n1 = hn::ShiftRight<1>(ni), n2 = hn::Sub(ni, n1);
+    const auto bias = hn::Set(di, 127);
+    const VF scale1 = hn::BitCast(df, hn::ShiftLeft<23>(hn::Add(n1, bias)));
+    const VF scale2 = hn::BitCast(df, hn::ShiftLeft<23>(hn::Add(n2, bias)));
+    return hn::Mul(hn::Mul(q, scale1), scale2);
+}
+
+// ExpF(x) per lane.
+template <class DF>
+HWY_INLINE hn::Vec<DF> ExpVec(DF df, hn::Vec<DF> x) {
+    const auto y = hn::Mul(x, hn::Set(df, 1.44269504089f));
+    return Exp2ClampedVec(df, hn::Min(hn::Max(y, hn::Set(df, -160.0f)), hn::Set(df, 160.0f)));
+}
+
 // PowPositive(x, e) per lane.
 template <class DF>
 HWY_INLINE hn::Vec<DF> PowPositiveVec(DF df, hn::Vec<DF> x, float e) {
@@ -56,25 +89,7 @@ HWY_INLINE hn::Vec<DF> PowPositiveVec(DF df, hn::Vec<DF> x, float e) {
     VF y = hn::Mul(hn::Set(df, e),
                    hn::Add(hn::ConvertTo(df, k), hn::Mul(lnm, hn::Set(df, 1.44269504089f))));
     y = hn::Min(hn::Max(y, hn::Set(df, -160.0f)), hn::Set(df, 160.0f));
-    // 2^y = 2^n·e^(r ln 2).
-    const VF magic = hn::Set(df, 12582912.0f);
-    const VF t = hn::Add(y, magic);
-    const VF n = hn::Sub(t, magic);
-    const VF z = hn::Mul(hn::Sub(y, n), hn::Set(df, 0.693147180560f));
-    VF q = hn::Set(df, 1.0f / 5040.0f);
-    q = hn::Add(hn::Mul(q, z), hn::Set(df, 1.0f / 720.0f));
-    q = hn::Add(hn::Mul(q, z), hn::Set(df, 1.0f / 120.0f));
-    q = hn::Add(hn::Mul(q, z), hn::Set(df, 1.0f / 24.0f));
-    q = hn::Add(hn::Mul(q, z), hn::Set(df, 1.0f / 6.0f));
-    q = hn::Add(hn::Mul(q, z), hn::Set(df, 0.5f));
-    q = hn::Add(hn::Mul(q, z), one);
-    q = hn::Add(hn::Mul(q, z), one);
-    const auto ni = hn::ConvertTo(di, n);
-    const auto n1 = hn::ShiftRight<1>(ni), n2 = hn::Sub(ni, n1);
-    const auto bias = hn::Set(di, 127);
-    const VF scale1 = hn::BitCast(df, hn::ShiftLeft<23>(hn::Add(n1, bias)));
-    const VF scale2 = hn::BitCast(df, hn::ShiftLeft<23>(hn::Add(n2, bias)));
-    VF r = hn::Mul(hn::Mul(q, scale1), scale2);
+    VF r = Exp2ClampedVec(df, y);
     // The special values.
     const VF special = hn::IfThenElse(hn::Eq(x, hn::Zero(df)), hn::Zero(df),
                                       hn::Set(df, std::numeric_limits<float>::quiet_NaN()));

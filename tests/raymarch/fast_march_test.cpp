@@ -123,6 +123,12 @@ std::vector<Scene> Scenes() {
     // The boundary term after the soft ramp (step 3, then step 4), without shading.
     add("dvr-boundary-soft",
         [](TransferFunction &tf, MarchSettings &) { tf.boundary = 0.08f, tf.softness = 0.06f; });
+    // Fog alone (and folded about FluoRender's eye), and fog with shading.
+    add("dvr-fog", [](TransferFunction &, MarchSettings &ms) { ms.fog = 0.8f; });
+    add("dvr-fog-folded-shading", [](TransferFunction &tf, MarchSettings &ms) {
+        ms.fog = 0.5f, ms.fogEye = 40.0f, ms.fogStart = 2.0f, ms.fogEnd = 20.0f;
+        tf.shading = true;
+    });
     add("dvr-fog-clip-transparent", [](TransferFunction &tf, MarchSettings &ms) {
         ms.fog = 0.7f, tf.transparent = true, tf.offset = 0.6f;
         ms.clip = Box{glm::vec3(0.1f, 0.2f, 0.0f), glm::vec3(0.9f, 0.7f, 0.8f)};
@@ -446,6 +452,20 @@ TEST(PowF, WithinItsErrorBoundOfTheExactPower) {
     EXPECT_EQ(PowF(0.0f, 2.7f), 0.0f);
     EXPECT_EQ(PowF(0.3f, 1.0f), 0.3f);
     EXPECT_TRUE(std::isnan(PowF(-0.5f, 2.7f)));
+}
+
+TEST(PowF, ExpWithinItsErrorBound) {
+    // ExpF(x) = Exp2Clamped(x·log2 e): the product rounds (|y|·2^-24 relative in y, so
+    // |y|·2^-24·ln 2 in the result) and the exp2 step adds a few ulps; over the fog's
+    // range [−6.25, 0] and beyond, the relative error stays within (|y| + 4)·2^-23·ln 2.
+    for (int i = 0; i <= 20000; ++i) {
+        const float x = -20.0f + 25.0f * float(i) / 20000.0f;  // −20 … 5
+        const double exact = std::exp(double(x));
+        const double y = double(x) * 1.4426950408889634;
+        const double bound = (std::fabs(y) + 4.0) * std::ldexp(1.0, -23) * 0.6931471805599453;
+        ASSERT_LE(std::fabs(ExpF(x) - exact) / exact, bound) << "x " << x;
+    }
+    EXPECT_EQ(ExpF(0.0f), 1.0f);
 }
 
 TEST(PowF, MonotoneBeyondItsMargin) {
