@@ -39,7 +39,7 @@ Camera BenchCamera() {
     return OrbitCamera(Channels()[0].WorldBounds(), cs, 512, 512);
 }
 
-void DepthGroup(benchmark::State &state, bool reference) {
+void DepthGroup(benchmark::State &state, bool reference, bool shading = false) {
     const int n = int(state.range(0));
     SetThreadCount(2);
     std::vector<DepthGroupChannel> group;
@@ -47,6 +47,7 @@ void DepthGroup(benchmark::State &state, bool reference) {
         DepthGroupChannel ch;
         ch.volume = &Channels()[c];
         ch.tf.color = glm::vec3(c == 0, c == 1, c >= 2);
+        ch.tf.shading = shading;
         ch.settings.reference = reference;
         group.push_back(ch);
     }
@@ -83,6 +84,17 @@ BENCHMARK_CAPTURE(SeparateMarches, reference, true)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK_CAPTURE(DepthGroup, fast, false)
+    ->Arg(1)
+    ->Arg(2)
+    ->Arg(4)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+// Shaded channels (headlight shading, spec section 2): the gradient's six extra samples.
+BENCHMARK_CAPTURE(DepthGroup, shaded_reference, true, true)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(DepthGroup, shaded_fast, false, true)
     ->Arg(1)
     ->Arg(2)
     ->Arg(4)

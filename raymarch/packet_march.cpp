@@ -304,33 +304,34 @@ struct Packet {
         running = hn::AndNot(hn::Ne(hn::Load(di, stop), hn::Zero(di)), running);
     }
 
-    // DVR: one channel's sample value x composited onto the lanes in `live` (the
-    // reference's loop body: thresholds, curve, colour, surface depth, "over", depth).
-    // DVR shading and boundary (IntegrateDvr's): CentralDifference (raymarch/integrator.h)
-    // at p, per lane (glm's operations: p ± (1, 0, 0) leaves y and z as they are).
-    HWY_NOINLINE void GradientVec(VF px, VF py, VF pz, VF *gx, VF *gy, VF *gz) const {
+    // DVR shading and boundary (IntegrateDvr's, EvaluateSample's in a depth group): one
+    // channel's CentralDifference (raymarch/integrator.h) at p, per lane (glm's operations:
+    // p ± (1, 0, 0) leaves y and z as they are).
+    HWY_NOINLINE void GradientVec(const Fetch<T> &ft, const Constants &cc, VF px, VF py, VF pz,
+                                  VF *gx, VF *gy, VF *gz) const {
         auto sample = [&](VF x, VF y, VF z) {
             if (!linear)
-                return SampleNearestVec(fetch, x, y, z, c.nearMaxX, c.nearMaxY, c.nearMaxZ,
-                                        c.strideY, c.strideZ);
+                return SampleNearestVec(ft, x, y, z, cc.nearMaxX, cc.nearMaxY, cc.nearMaxZ,
+                                        cc.strideY, cc.strideZ);
             VF qx, qy, qz;
             VI ix, iy, iz;
-            ClampAxisVec(x, c.hiX, c.baseMaxX, &qx, &ix);
-            ClampAxisVec(y, c.hiY, c.baseMaxY, &qy, &iy);
-            ClampAxisVec(z, c.hiZ, c.baseMaxZ, &qz, &iz);
-            return SampleLinearVec(fetch, qx, qy, qz, ix, iy, iz, c.strideY, c.strideZ);
+            ClampAxisVec(x, cc.hiX, cc.baseMaxX, &qx, &ix);
+            ClampAxisVec(y, cc.hiY, cc.baseMaxY, &qy, &iy);
+            ClampAxisVec(z, cc.hiZ, cc.baseMaxZ, &qz, &iz);
+            return SampleLinearVec(ft, qx, qy, qz, ix, iy, iz, cc.strideY, cc.strideZ);
         };
         *gx = hn::Sub(sample(hn::Sub(px, one), py, pz), sample(hn::Add(px, one), py, pz));
         *gy = hn::Sub(sample(px, hn::Sub(py, one), pz), sample(px, hn::Add(py, one), pz));
-        *gz = hn::Sub(sample(px, py, hn::Sub(pz, c.stepZ)), sample(px, py, hn::Add(pz, c.stepZ)));
+        *gz = hn::Sub(sample(px, py, hn::Sub(pz, cc.stepZ)), sample(px, py, hn::Add(pz, cc.stepZ)));
     }
 
-    // DVR shading: the headlight factor of the gradient, per lane; 1 where the
+    // DVR shading: channel m's headlight factor of the gradient, per lane; 1 where the
     // neighbourhood is flat (no normal: left unshaded).
-    HWY_INLINE VF HeadlightVec(VF gx, VF gy, VF gz) const {
+    HWY_INLINE VF HeadlightVec(const MarchContext &m, const Constants &cc, VF gx, VF gy,
+                               VF gz) const {
         const DF df;
-        const VF nx = hn::Mul(gx, c.spacingX), ny = hn::Mul(gy, c.spacingY),
-                 nz = hn::Mul(gz, c.spacingZ);
+        const VF nx = hn::Mul(gx, cc.spacingX), ny = hn::Mul(gy, cc.spacingY),
+                 nz = hn::Mul(gz, cc.spacingZ);
         const VF len =
             hn::Sqrt(hn::Add(hn::Add(hn::Mul(nx, nx), hn::Mul(ny, ny)), hn::Mul(nz, nz)));
         const VF dot = hn::Add(hn::Add(hn::Mul(hn::Load(df, s.wx), hn::Div(nx, len)),
@@ -338,10 +339,10 @@ struct Packet {
                                hn::Mul(hn::Load(df, s.wz), hn::Div(nz, len)));
         const VF lambda = hn::Abs(dot);
         // HeadlightShading (raymarch/integrator.cpp), ks = 1.
-        const float a = f.march->shadingAmbient;
+        const float a = m.shadingAmbient;
         const VF av = hn::Set(df, a);
         const VF pp = hn::Add(hn::Add(hn::Set(df, 0.3f), hn::Mul(hn::Set(df, 0.7f), lambda)),
-                              PowVec(df, lambda, f.march->shadingSpecular));
+                              PowVec(df, lambda, m.shadingSpecular));
         const VF shade = a < 1.0f ? hn::Sub(hn::Add(hn::Mul(av, pp), one), av)
                                   : hn::Add(hn::Mul(hn::Set(df, a - 1.0f), lambda),
                                             hn::Mul(hn::Set(df, 2.0f - a), pp));
@@ -361,17 +362,20 @@ struct Packet {
         return hn::Mul(fog, hn::Set(df, m.settings.fog));
     }
 
-    HWY_INLINE void CompositeDvr(const Constants &cc, const TransferFunctionConstants &tfc, VF x,
-                                 VF here, MF live, const VF *p = nullptr) {
+    // DVR: channel m's sample value x at p composited onto the lanes in `live` (the
+    // reference's loop body: thresholds, gradient, curve, colour, shading, fog, surface
+    // depth, "over", depth).
+    HWY_INLINE void CompositeDvr(const Constants &cc, const MarchContext &m, const Fetch<T> &ft,
+                                 VF x, VF px, VF py, VF pz, VF here, MF live) {
         const DF df;
+        const TransferFunctionConstants &tfc = m.tf;
         VF v;
         const MF pass = hn::And(ThresholdVec(tfc, cc, x, &v), live);
         if (hn::AllFalse(df, pass)) return;  // every sample rejected
-        // The gradient, for shading or the boundary term (channel 0 only: depth groups take
-        // neither).
+        // The gradient, for shading or the boundary term.
         VF gx = hn::Zero(df), gy = gx, gz = gx, gm = gx;
-        if (p && f.march->needGradient) {
-            GradientVec(p[0], p[1], p[2], &gx, &gy, &gz);
+        if (m.needGradient) {
+            GradientVec(ft, cc, px, py, pz, &gx, &gy, &gz);
             gm = hn::Mul(
                 cc.gradientScale,
                 hn::Sqrt(hn::Add(hn::Add(hn::Mul(gx, gx), hn::Mul(gy, gy)), hn::Mul(gz, gz))));
@@ -379,11 +383,12 @@ struct Packet {
         const VF tt = CurveVec(tfc, cc, v, gm);
         VF r, g, b, a;
         ColorVec(tfc, cc, tt, &r, &g, &b, &a);
-        if (p && f.march->shading) {
-            const VF k = HeadlightVec(gx, gy, gz);
+        if (m.shading) {
+            const VF k = HeadlightVec(m, cc, gx, gy, gz);
             r = hn::Mul(r, k), g = hn::Mul(g, k), b = hn::Mul(b, k);
         }
-        if (p && f.march->settings.fog > 0.0f) {  // (channel 0 only, as the gradient)
+        // Fog (a depth group's reference has none: IntegrateRayDepthGroup).
+        if (!f.group && m.settings.fog > 0.0f) {
             const VF k = hn::Sub(one, FogVec(here));
             r = hn::Mul(r, k), g = hn::Mul(g, k), b = hn::Mul(b, k);
         }
@@ -481,9 +486,7 @@ struct Packet {
                 if (counting) taken += hn::CountTrue(di, live);
                 const VF here = hn::Add(depth0, hn::Mul(t, depthPerT));
                 const MF liveF = hn::RebindMask(df, live);
-                const VF p[3] = {px, py, pz};
-                const bool extras = f.march->needGradient || f.march->settings.fog > 0.0f;
-                CompositeDvr(c, tf, x, here, liveF, extras ? p : nullptr);
+                CompositeDvr(c, *f.march, fetch, x, px, py, pz, here, liveF);
                 // Depth groups: the other channels at the same position, in list order.
                 for (int ch = 1; ch < f.channels; ++ch) {
                     const Fetch<T> more{static_cast<decltype(Fetch<T>::base)>(f.groupView[ch].data),
@@ -492,8 +495,9 @@ struct Packet {
                         linear ? SampleLinearVec(more, qx, qy, qz, ix, iy, iz, c.strideY, c.strideZ)
                                : SampleNearestVec(more, px, py, pz, c.nearMaxX, c.nearMaxY,
                                                   c.nearMaxZ, c.strideY, c.strideZ);
-                    CompositeDvr(cs[ch], f.groupMarch[ch]->tf,
-                                 hn::Add(hn::Mul(raw, cs[ch].scale), cs[ch].bias), here, liveF);
+                    CompositeDvr(cs[ch], *f.groupMarch[ch], more,
+                                 hn::Add(hn::Mul(raw, cs[ch].scale), cs[ch].bias), px, py, pz, here,
+                                 liveF);
                 }
                 // (After every channel of the step, as the depth group's reference.)
                 ended = hn::RebindMask(di, hn::And(liveF, hn::Ge(c3, c.earlyTermination)));
@@ -852,8 +856,8 @@ ChannelImage RenderDepthGroupPacket(const std::vector<MarchContext> &contexts,
         view.bytes = v.bytes.size();
         view.normScale = ctx.tf.normScale, view.normBias = ctx.tf.normBias;
         view.interpolation = ctx.settings.interpolation;
-        if (v.VoxelCount() == 0 || ctx.settings.mode != RenderMode::Dvr || ctx.needGradient ||
-            ctx.settings.fog > 0.0f || v.type != c0.volume->type || v.size != c0.volume->size ||
+        if (v.VoxelCount() == 0 || ctx.settings.mode != RenderMode::Dvr ||
+            v.type != c0.volume->type || v.size != c0.volume->size ||
             !PacketMarchSupports(ctx, view, meshes))
             return ChannelImage{};
     }

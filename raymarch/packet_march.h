@@ -67,7 +67,8 @@ struct PacketStats {
 };
 
 // True for DVR but solid mode (shading, boundary extraction and fog included), with or
-// without mesh surfaces (depth groups: without shading, boundary or fog), and for MIP and
+// without mesh surfaces (depth groups too, each channel with its own shading and boundary,
+// without fog as their reference), and for MIP and
 // colour-mapped MIP (any attribute) without surfaces, on volumes the SIMD kernel reads
 // (simd_sample.h).
 bool PacketMarchSupports(const MarchContext &ctx, const VoxelView &view, bool surfaces);

@@ -10,6 +10,7 @@
 #include "core/parallel.h"
 #include "core/phantom.h"
 #include "core/pow.h"
+#include "raymarch/depth_group.h"
 #include "raymarch/empty_space.h"
 #include "raymarch/fast_march.h"
 #include "raymarch/packet_march.h"
@@ -304,6 +305,42 @@ TEST(FastMarch, MipGuessesThatFailAreMarchedAgain) {
             EXPECT_TRUE(BitIdentical(ref, fast)) << what;
             EXPECT_GT(stats.retries, 0u) << what;  // the failing guesses were exercised
         }
+}
+
+TEST(FastMarch, DepthGroupPacketsTakeShadingBoundaryAndFog) {
+    // A depth group whose channels shade (ambient a' < 1 and > 1), extract a boundary and
+    // ask for fog runs on the packets (RenderDepthGroupPacket returns an image) and equals
+    // the group reference (IntegrateRayDepthGroup, which has no fog) bit for bit.
+    PhantomSettings ps;
+    ps.size = {40, 36, 28};
+    ps.channels = 3;
+    ps.spacing = {0.6, 0.6, 1.5};
+    const Dataset ds = MakePhantom(ps);
+    std::vector<DepthGroupChannel> group;
+    for (int c = 0; c < 3; ++c) {
+        DepthGroupChannel ch;
+        ch.volume = &ds.At(c, 0);
+        ch.tf.low = 0.08f + 0.02f * float(c);
+        ch.tf.color = glm::vec3(c == 0, c == 1, c == 2);
+        ch.tf.shading = c != 1;
+        ch.tf.lowShading = c == 0 ? 1.5f : 0.4f;
+        ch.tf.boundary = c == 1 ? 0.06f : 0.0f;
+        ch.settings.fog = 0.6f;
+        group.push_back(ch);
+    }
+    for (Projection proj : {Projection::Orthographic, Projection::Perspective}) {
+        CameraSettings cs;
+        cs.projection = proj;
+        cs.angles = {30.0, 20.0, 0.0};
+        const Camera cam = OrbitCamera(ds.At(0, 0).WorldBounds(), cs, 44, 40);
+        const ChannelImage fast = RenderDepthGroupPacket(CommitDepthGroup(group, cam), {});
+        ASSERT_FALSE(fast.image.rgba.empty()) << "the packets declined the group";
+        std::vector<DepthGroupChannel> ref = group;
+        for (DepthGroupChannel &ch : ref) ch.settings.reference = true;
+        const ChannelImage slow = RenderDepthGroup(ref, cam);
+        EXPECT_TRUE(BitIdentical(fast, slow)) << int(proj);
+        EXPECT_GT(fast.image.Pixel(22, 20).a, 0.0f);  // not an empty picture
+    }
 }
 
 TEST(MacrocellGrid, RangesIncludeTheHighApron) {
