@@ -130,9 +130,15 @@ struct FluoRenderCompat {
     // The gradient's z step is min(1/nx, 1/nz) in texture units (VOL_GRAD_COMPUTE), not
     // one voxel (MarchSettings::fluorenderGradient).
     bool gradientZStep = false;
-    // The fog ramp in camera depths (MarchSettings::fogEye…fogEnd), derived from the
-    // above by RenderScene (render/scene_renderer.h); callers leave them 0.
+    // Each volume is drawn into FluoRender's blend buffer, int(n·s + 0.5) pixels for an
+    // n-pixel canvas, s = clamp(1/zoomData, 0.5, 2), and magnified (or reduced) onto the
+    // canvas by a GL_LINEAR lookup (render/blend_buffer.h); the shadow's depth pass too.
+    bool blendBuffer = false;
+    // The fog ramp in camera depths (MarchSettings::fogEye…fogEnd) and the blend buffer's
+    // s, derived from the above by RenderScene (render/scene_renderer.h); callers leave
+    // them at their defaults.
     float fogEye = 0.0f, fogStart = 0.0f, fogEnd = 0.0f;
+    double blendScale = 1.0;
     bool operator==(const FluoRenderCompat &) const = default;
 };
 

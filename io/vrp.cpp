@@ -425,8 +425,13 @@ VolumeEntry ReadVolume(Project &p, int index, const std::string &baseDir, bool c
     p.Bool(pr, "shadow", &c.shadow.enabled);
     p.Number(pr, "shadow_darkness", &c.shadow.intensity, 0.0, 1.0);
     if (p.Raw(pr, "mask")) unsupported->push_back("[" + pr + "] mask");
+    bool noiseReduction = false;
+    p.Bool(pr, "noise_red", &noiseReduction);
+    if (noiseReduction)
+        unsupported->push_back("[" + pr + "] noise_red=1 (noise reduction filter and its blend " +
+                               "buffer size)");
     p.Skip(pr, {"mask_color", "mask_color_set", "diffuse", "specular", "b_res", "s_res",
-                "noise_red", "depth_ovrd", "legend"});
+                "depth_ovrd", "legend"});
     return ve;
 }
 
@@ -585,6 +590,7 @@ Scene ParseProject(const std::string &text, const std::string &name, const std::
     fc.scale = fv.scale;
     fc.radius = fv.radius;
     fc.gradientZStep = true;
+    fc.blendBuffer = true;
 
     p.Vec3(pr, "backgroundcolor", &scene.background, 0.0, 1.0);
     bool fog = false;

@@ -15,6 +15,7 @@
 #include "raymarch/integrator.h"
 #include "raymarch/render.h"
 #include "raymarch/surface_render.h"
+#include "render/blend_buffer.h"
 
 namespace fluoray {
 
@@ -47,6 +48,23 @@ MarchSettings ChannelMarch(const Scene &scene, const Channel &ch) {
     return ms;
 }
 
+// FluoRender compatibility (FluoRenderCompat::blendScale, render/blend_buffer.h): the
+// marchers draw at the blend buffer's size, the same window; the result is resampled to
+// the view's size before the image-space steps, as FluoRender's GL_LINEAR lookup does.
+Camera MarchCamera(const Scene &scene, const Camera &view) {
+    Camera c = view;
+    if (scene.fluorender.enabled && scene.fluorender.blendScale != 1.0) {
+        c.width = BlendBufferExtent(view.width, scene.fluorender.blendScale);
+        c.height = BlendBufferExtent(view.height, scene.fluorender.blendScale);
+    }
+    return c;
+}
+
+ChannelImage ToView(ChannelImage marched, const Camera &view) {
+    if (marched.image.width == view.width && marched.image.height == view.height) return marched;
+    return ResampleChannel(marched, view.width, view.height);
+}
+
 // Steps 3 (overlays) for one marched channel, leaving premultiplied RGBA.
 Image ChannelOverlays(const Scene &scene, const Channel &ch, const Volume &volume,
                       const Camera &camera, const ChannelImage &marched) {
@@ -69,7 +87,8 @@ Image ChannelOverlays(const Scene &scene, const Channel &ch, const Volume &volum
         MarchSettings ms = ChannelMarch(scene, ch);
         ms.mode = RenderMode::Dvr;
         ms.surfaceDepth = false;
-        ChannelImage shaded = RenderChannel(volume, white, ms, camera);
+        ChannelImage shaded =
+            ToView(RenderChannel(volume, white, ms, MarchCamera(scene, camera)), camera);
         img = ShadingOverlay(img, shaded.image);
     }
     if (ch.shadow.enabled) {
@@ -108,10 +127,14 @@ SurfaceLayer NextSurfaceLayer(const EmbreeScene *meshes, bool *meshesShown) {
     return s;
 }
 
-ChannelImage MarchChannel(const Volume &vol, const TransferFunction &tf, const MarchSettings &ms,
-                          const Camera &camera, const EmbreeScene *meshes, bool *meshesShown) {
-    if (!meshes || meshes->Empty()) return RenderChannel(vol, tf, ms, camera);
-    return RenderChannelWithSurfaces(vol, tf, ms, camera, NextSurfaceLayer(meshes, meshesShown));
+ChannelImage MarchChannel(const Scene &scene, const Volume &vol, const TransferFunction &tf,
+                          const MarchSettings &ms, const Camera &view, const EmbreeScene *meshes,
+                          bool *meshesShown) {
+    const Camera camera = MarchCamera(scene, view);
+    if (!meshes || meshes->Empty()) return ToView(RenderChannel(vol, tf, ms, camera), view);
+    return ToView(
+        RenderChannelWithSurfaces(vol, tf, ms, camera, NextSurfaceLayer(meshes, meshesShown)),
+        view);
 }
 
 Image RenderGroup(const Scene &scene, const Group &g, VolumeProvider &volumes, const Camera &camera,
@@ -127,8 +150,10 @@ Image RenderGroup(const Scene &scene, const Group &g, VolumeProvider &volumes, c
         for (const Channel *c : visible)
             dg.push_back(
                 {&volumes.Get(c->source, FrameOf(scene, *c)), c->tf, ChannelMarch(scene, *c)});
-        ChannelImage marched = RenderDepthGroup(
-            dg, camera, meshes ? NextSurfaceLayer(meshes, meshesShown) : SurfaceLayer{});
+        ChannelImage marched = ToView(
+            RenderDepthGroup(dg, MarchCamera(scene, camera),
+                             meshes ? NextSurfaceLayer(meshes, meshesShown) : SurfaceLayer{}),
+            camera);
         // Group overlays: the first channel's shadow settings stand for the group.
         Channel proxy = *visible[0];
         proxy.mode = visible[0]->mode;
@@ -146,7 +171,7 @@ Image RenderGroup(const Scene &scene, const Group &g, VolumeProvider &volumes, c
     for (const Channel *c : visible) {
         const Volume &vol = volumes.Get(c->source, FrameOf(scene, *c));
         ChannelImage marched =
-            MarchChannel(vol, c->tf, ChannelMarch(scene, *c), camera, meshes, meshesShown);
+            MarchChannel(scene, vol, c->tf, ChannelMarch(scene, *c), camera, meshes, meshesShown);
         images.push_back(ToneMapped(ChannelOverlays(scene, *c, vol, camera, marched), g.tone));
     }
     result = images.back();
@@ -170,6 +195,9 @@ void ApplyFluoRenderView(Scene &scene, VolumeProvider &volumes, Camera *camera) 
     double oneToOne = 2.0 * fc.radius / (vol.spacing.y * double(camera->height));
     if (fc.scaleMode >= 1 && oneToOne > 0.0) shown /= oneToOne;
     if (fc.scaleMode == 2) shown /= vol.spacing.x;
+    fc.blendScale = fc.blendBuffer
+                        ? FluoRenderBlendScale(fc.scale, fc.radius, vol.spacing.y, camera->height)
+                        : 1.0;
     glm::dvec3 eye = fc.eye, pin(0.0);
     // The pick's threshold is 0.8 × the alpha FluoRender reads back at the canvas centre,
     // which was 0 in every reference render: the first voxel with any opacity is taken.

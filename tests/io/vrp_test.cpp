@@ -127,6 +127,8 @@ TEST(Vrp, DefaultProjectReadsEveryKeyWithoutWarnings) {
     const FluoRenderCompat &fc = s.fluorender;
     EXPECT_TRUE(fc.enabled);
     EXPECT_TRUE(fc.gradientZStep);
+    EXPECT_TRUE(fc.blendBuffer);
+    EXPECT_EQ(fc.blendScale, 1.0);  // derived at render time, from the canvas size
     EXPECT_NEAR(fc.eye.x, 25.830494, 1e-9);
     EXPECT_NEAR(fc.eye.y, 24.073318, 1e-9);
     EXPECT_NEAR(fc.eye.z, 4.845 - 35.3092 / std::tan(22.5 * M_PI / 180.0) / 1.35, 1e-9);
@@ -287,6 +289,17 @@ TEST(Vrp, UnknownKeysGiveOneWarningListingThem) {
     EXPECT_NE(w[0].find("[some new section] fancy key"), std::string::npos) << w[0];
     EXPECT_NE(w[0].find("2 unknown keys"), std::string::npos) << w[0];
     EXPECT_FLOAT_EQ(OnlyChannel(s).tf.alpha, 0.5f);
+}
+
+TEST(Vrp, NoiseReductionIsReportedAsNotReproduced) {
+    // noise_red=1 gives FluoRender's blend buffer another size and filters.
+    std::vector<std::string> w;
+    ParseProject(MiniProject("a.tif", "noise_red=1\n"), "n.vrp", "", &w, false);
+    ASSERT_EQ(w.size(), 1u);
+    EXPECT_NE(w[0].find("noise_red=1"), std::string::npos) << w[0];
+    w.clear();
+    ParseProject(MiniProject("a.tif", "noise_red=0\n"), "n.vrp", "", &w, false);
+    EXPECT_TRUE(w.empty()) << w[0];
 }
 
 TEST(Vrp, EscapedNamesAndValuesAndRelativePaths) {

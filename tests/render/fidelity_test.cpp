@@ -4,7 +4,7 @@
 // loosened by a little for floating-point drift: they catch regressions, they are not the
 // targets (SSIM ≥ 0.98, NRMSE ≤ 0.10), which some cases do not reach yet. Skipped when the
 // reference folder or the shared data are absent, and in sanitizer or unoptimised builds
-// (the 934 × 870 canvases take about 90 s in all in a Release build on 2 cores).
+// (the 934 × 870 canvases take about 45 s in all in a Release build on 2 cores).
 #include <filesystem>
 #include <map>
 #include <tuple>
@@ -66,12 +66,12 @@ struct Floor {
 
 // Measured (Release, docs/fluorender-fidelity.md) minus 0.002 SSIM, plus 0.005 NRMSE.
 const Floor kFloors[] = {
-    {"dvr_default", 0.997, 0.040},    {"dvr_default_z4", 0.997, 0.020},
-    {"dvr_tf_a_z4", 0.995, 0.029},    {"mip_default_z4", 0.997, 0.030},
-    {"dvr_shading_z4", 0.997, 0.041}, {"tone_equalize_vol_z4", 0.995, 0.087},
-    {"dna_composite", 0.996, 0.034},  {"shadow_noswap", 0.953, 0.918},
-    {"dvr_rot_y_045", 0.997, 0.033},  {"time_t10", 0.992, 0.046},
-    {"clip_z", 0.996, 0.055},         {"fog", 0.997, 0.043},
+    {"dvr_default", 0.997, 0.019},    {"dvr_default_z4", 0.997, 0.019},
+    {"dvr_tf_a_z4", 0.996, 0.026},    {"mip_default_z4", 0.997, 0.027},
+    {"dvr_shading_z4", 0.997, 0.028}, {"tone_equalize_vol_z4", 0.995, 0.086},
+    {"dna_composite", 0.996, 0.030},  {"shadow_noswap", 0.988, 0.318},
+    {"dvr_rot_y_045", 0.997, 0.019},  {"time_t10", 0.992, 0.046},
+    {"clip_z", 0.997, 0.020},         {"fog", 0.997, 0.037},
 };
 
 class Fidelity : public testing::TestWithParam<Floor> {};

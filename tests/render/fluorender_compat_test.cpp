@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include "imagespace/shadow.h"
 #include "raymarch/integrator.h"
+#include "render/blend_buffer.h"
 
 using namespace fluoray;
 
@@ -89,4 +91,93 @@ TEST(FluoRenderCompat, GradientStepsMinOfOneAndNzOverNxInZ) {
     // A volume deeper than wide keeps the one-voxel step.
     Volume deep({4, 3, 20}, VoxelType::U8);
     EXPECT_EQ(CommitMarch(deep, tf, ms, AlongZ()).gradientStepZ, 1.0f);
+}
+
+TEST(FluoRenderCompat, BlendBufferScaleFollowsTheOneToOneZoom) {
+    // The shadow_noswap view: radius 35.3092, y spacing 0.351435, 870 rows, scale 1.35.
+    // One voxel per pixel at 2·35.3092/(0.351435·870) = 0.23097; 1/zoomData = 0.1711,
+    // clamped to 0.5: FluoRender drew the golgi views at half size.
+    EXPECT_NEAR(2.0 * 35.3092 / (0.351435 * 870.0), 0.23097, 1e-5);
+    EXPECT_EQ(FluoRenderBlendScale(1.35, 35.3092, 0.351435, 870), 0.5);
+    // radius 50, spacing 1, height 100: one voxel per pixel at zoom 1.
+    EXPECT_EQ(FluoRenderBlendScale(1.0, 50.0, 1.0, 100), 1.0);
+    EXPECT_NEAR(FluoRenderBlendScale(1.0 / 0.9, 50.0, 1.0, 100), 0.9, 1e-12);
+    EXPECT_NEAR(FluoRenderBlendScale(1.0 / 1.5, 50.0, 1.0, 100), 1.5, 1e-12);
+    EXPECT_EQ(FluoRenderBlendScale(0.1, 50.0, 1.0, 100), 2.0);  // 10, clamped
+    // Within 0.05 of 1 the renderer keeps its starting s = 1.
+    EXPECT_EQ(FluoRenderBlendScale(1.0 / 1.04, 50.0, 1.0, 100), 1.0);
+    EXPECT_EQ(FluoRenderBlendScale(1.0 / 0.96, 50.0, 1.0, 100), 1.0);
+    EXPECT_EQ(FluoRenderBlendScale(1.0, 0.0, 1.0, 100), 1.0);  // degenerate
+    // int(n·s + 0.5)
+    EXPECT_EQ(BlendBufferExtent(934, 0.5), 467);
+    EXPECT_EQ(BlendBufferExtent(935, 0.5), 468);
+    EXPECT_EQ(BlendBufferExtent(5, 2.0), 10);
+    EXPECT_EQ(BlendBufferExtent(1, 0.4), 1);
+}
+
+namespace {
+
+ChannelImage Row(std::initializer_list<float> values) {
+    ChannelImage c(int(values.size()), 1, true);
+    int i = 0;
+    for (float v : values) {
+        c.image.SetPixel(i, 0, glm::vec4(v, 2.0f * v, 0.0f, v));
+        c.maxValue[size_t(i)] = v, c.attribute[size_t(i)] = 1.0f - v;
+        ++i;
+    }
+    return c;
+}
+
+}  // namespace
+
+TEST(FluoRenderCompat, MagnifiedBlendBufferRampsAnEdgeAQuarterAndThreeQuarters) {
+    // Texel centres 0.5 and 1.5 of a 2-texel buffer drawn on 4 pixels: pixel i samples at
+    // (i + ½)/2 − ½ = −¼, ¼, ¾, 5/4, clamped to [0, 1]: weights 0, ¼, ¾, 1 of the second.
+    ChannelImage up = ResampleChannel(Row({0.0f, 1.0f}), 4, 1);
+    ASSERT_EQ(up.image.width, 4);
+    const float want[4] = {0.0f, 0.25f, 0.75f, 1.0f};
+    for (int i = 0; i < 4; ++i) {
+        glm::vec4 p = up.image.Pixel(i, 0);
+        EXPECT_FLOAT_EQ(p.r, want[i]) << i;
+        EXPECT_FLOAT_EQ(p.g, 2.0f * want[i]) << i;
+        EXPECT_FLOAT_EQ(p.a, want[i]) << i;
+        EXPECT_FLOAT_EQ(up.maxValue[size_t(i)], want[i]) << i;
+        EXPECT_FLOAT_EQ(up.attribute[size_t(i)], 1.0f - want[i]) << i;
+    }
+    // Reduced 2×, each pixel samples midway between two texels: a 2-texel box.
+    ChannelImage down = ResampleChannel(Row({0.0f, 1.0f, 0.5f, 0.25f}), 2, 1);
+    EXPECT_FLOAT_EQ(down.image.Pixel(0, 0).r, 0.5f);
+    EXPECT_FLOAT_EQ(down.image.Pixel(1, 0).r, 0.375f);
+    // The same size is the identity.
+    ChannelImage same = ResampleChannel(Row({0.3f, 0.7f}), 2, 1);
+    EXPECT_EQ(same.image.rgba, Row({0.3f, 0.7f}).image.rgba);
+}
+
+TEST(FluoRenderCompat, BlendBufferResamplesTheShadowDepthAsWindowDepth) {
+    // FluoRender's depth pass writes window depth into the cleared (1) buffer, so a
+    // surface at window depth 0.2 beside an empty texel ramps 0.2, 0.4, 0.8, 1 when
+    // magnified 2×: d = 0.2 + w·(1 − 0.2) for the weights above.
+    for (bool ortho : {true, false}) {
+        ChannelImage c(2, 1, false);
+        c.depthNear = 2.0f, c.depthFar = 12.0f, c.orthographic = ortho;
+        // Eye depth of window depth 0.2: ortho n + 0.2(f − n) = 4; perspective
+        // f·n/(f − 0.2(f − n)) = 24/10 = 2.4.
+        float z = ortho ? 4.0f : 2.4f;
+        ASSERT_NEAR(WindowDepth(z, 2.0f, 12.0f, ortho), 0.2f, 1e-6);
+        c.surfaceDepth = {z, kInfinity};
+        c.image.depth = {z, kInfinity};
+        ChannelImage up = ResampleChannel(c, 4, 1);
+        const float want[4] = {0.2f, 0.4f, 0.8f, 1.0f};
+        for (int i = 0; i < 3; ++i)
+            EXPECT_NEAR(WindowDepth(up.surfaceDepth[size_t(i)], 2.0f, 12.0f, ortho), want[i], 1e-5)
+                << ortho << " " << i;
+        EXPECT_EQ(up.surfaceDepth[3], kInfinity);  // window depth 1: no surface
+        // The nearest-sample depth keeps its finite taps: z where any tap has it.
+        for (int i = 0; i < 3; ++i) EXPECT_FLOAT_EQ(up.image.depth[size_t(i)], z) << i;
+        EXPECT_EQ(up.image.depth[3], kInfinity);
+        EXPECT_EQ(up.depthNear, 2.0f);
+        EXPECT_EQ(up.depthFar, 12.0f);
+        EXPECT_EQ(up.orthographic, ortho);
+        EXPECT_FALSE(up.HasMipData());
+    }
 }
