@@ -2,10 +2,14 @@
 // bench/raymarch_bench.cpp (512×512×128 u16 phantom, 1024×1024, azimuth 30°, elevation
 // 20°) with and without a 1-million-triangle mesh (a UV sphere of 500 stacks × 1000
 // slices, scaled to an ellipsoid of 200×200×50 voxels about the volume centre), and its
-// parts: the BVH build and the Embree tracing of every pixel ray alone.
+// parts: the BVH build, the Embree tracing of every pixel ray alone, and the raster that
+// replaces it for orthographic frames (its per-frame build alone, and build plus every
+// tile's hits).
 // Rows: the fast marcher (packets) and the reference, each without and with the mesh
 // (raymarch/surface_render.h: hits composited into the integral; the BVH is built once,
-// outside the timed frames).
+// outside the timed frames; the raster is part of every frame), and the fast frame with
+// the mesh traced instead of rasterized (fast+mesh-traced). cpu_ms_per_frame is the CPU
+// time of all threads, less stretched by a busy machine than the wall time.
 //
 //   build-bench/mesh_bench --benchmark_min_time=1
 //   FLUORAY_BENCH_SIZE=256x256x64 FLUORAY_BENCH_IMAGE=512 build-bench/mesh_bench
@@ -20,6 +24,8 @@
 #include <memory>
 #include <string>
 
+#include <sys/resource.h>
+
 #include <benchmark/benchmark.h>
 
 #include "bench/bench_volume.h"
@@ -28,6 +34,7 @@
 #include "io/format.h"
 #include "io/obj.h"
 #include "raymarch/embree_scene.h"
+#include "raymarch/fast_march.h"
 #include "raymarch/render.h"
 #include "raymarch/surface_render.h"
 
@@ -64,7 +71,18 @@ const EmbreeScene &BenchScene() {
     return *gScene;
 }
 
-enum class Frame { Reference, Fast, ReferenceWithMesh, FastWithMesh };
+// CPU seconds of every thread of this process so far (user + system): a frame's CPU
+// cost, which a busy shared machine stretches less than its wall time.
+double ProcessCpuSeconds() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    auto s = [](timeval t) { return double(t.tv_sec) + 1e-6 * double(t.tv_usec); };
+    return s(u.ru_utime) + s(u.ru_stime);
+}
+
+// FastWithMeshTraced: the fast frame with the mesh traced through Embree for every pixel
+// ray (no raster: RenderChannelFast with the plain layer), for comparison.
+enum class Frame { Reference, Fast, ReferenceWithMesh, FastWithMesh, FastWithMeshTraced };
 
 void BM_Frame(benchmark::State &state, Frame frame, int threads) {
     const Volume &vol = BenchVolume();
@@ -73,17 +91,26 @@ void BM_Frame(benchmark::State &state, Frame frame, int threads) {
     MarchSettings ms = BenchMarchSettings(RenderMode::Dvr);
     ms.reference = frame == Frame::Reference || frame == Frame::ReferenceWithMesh;
     Camera cam = BenchCamera(vol, Projection::Orthographic, gImage, gImage);
-    const bool withMesh = frame == Frame::ReferenceWithMesh || frame == Frame::FastWithMesh;
+    const bool withMesh = frame == Frame::ReferenceWithMesh || frame == Frame::FastWithMesh ||
+                          frame == Frame::FastWithMeshTraced;
     const EmbreeScene *meshes = withMesh ? &BenchScene() : nullptr;
+    const SurfaceLayer traced{meshes, false};
+    FastMarchOptions tracedOptions;
+    tracedOptions.surfaces = &traced;
     double seconds = 0.0;
+    const double cpu0 = ProcessCpuSeconds();
     for (auto _ : state) {
         auto start = std::chrono::steady_clock::now();
-        ChannelImage img = meshes ? RenderChannelWithSurfaces(vol, tf, ms, cam, {meshes, false})
-                                  : RenderChannel(vol, tf, ms, cam);
+        ChannelImage img = frame == Frame::FastWithMeshTraced
+                               ? RenderChannelFast(vol, tf, ms, cam, tracedOptions)
+                           : meshes ? RenderChannelWithSurfaces(vol, tf, ms, cam, {meshes, false})
+                                    : RenderChannel(vol, tf, ms, cam);
         benchmark::DoNotOptimize(img.image.rgba.data());
         seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     }
     state.counters["ms_per_frame"] = seconds / double(state.iterations()) * 1e3;
+    state.counters["cpu_ms_per_frame"] =
+        (ProcessCpuSeconds() - cpu0) / double(state.iterations()) * 1e3;
     state.counters["triangles"] = meshes ? double(meshes->TriangleCount()) : 0.0;
     state.counters["peak_rss_MB"] = double(PeakRssBytes()) / (1024.0 * 1024.0);
     SetThreadCount(0);
@@ -100,8 +127,9 @@ void BM_BuildBvh(benchmark::State &state, int threads) {
     SetThreadCount(0);
 }
 
-// Every pixel ray of the frame traced through the mesh, hits collected and shaded.
-void BM_TraceFrame(benchmark::State &state, int threads) {
+// Every pixel ray's hits, collected and shaded: traced through Embree (raster false), or
+// read from the frame's raster of the mesh (raster true; its build is part of the time).
+void BM_HitsFrame(benchmark::State &state, bool raster, int threads) {
     const Volume &vol = BenchVolume();
     const EmbreeScene &scene = BenchScene();
     SetThreadCount(threads);
@@ -109,10 +137,13 @@ void BM_TraceFrame(benchmark::State &state, int threads) {
     std::vector<size_t> hitsPerTile(size_t((gImage + kTileSize - 1) / kTileSize) *
                                     ((gImage + kTileSize - 1) / kTileSize));
     const int tilesX = (gImage + kTileSize - 1) / kTileSize;
+    const double cpu0 = ProcessCpuSeconds();
     for (auto _ : state) {
+        std::unique_ptr<PrimaryRaster> frameRaster = raster ? scene.Rasterize(cam) : nullptr;
+        const SurfaceLayer layer{&scene, false, frameRaster.get()};
         ParallelForTiles(gImage, gImage, kTileSize, [&](ROI tile) {
             thread_local std::vector<SurfaceHits> hits;
-            TraceTile({&scene, false}, cam, tile, &hits);
+            TraceTile(layer, cam, tile, &hits);
             size_t n = 0;
             for (int i = 0; i < tile.Width() * tile.Height(); ++i) n += hits[i].hits.size();
             hitsPerTile[size_t(tile.y0 / kTileSize) * tilesX + tile.x0 / kTileSize] = n;
@@ -121,6 +152,21 @@ void BM_TraceFrame(benchmark::State &state, int threads) {
     size_t total = 0;
     for (size_t n : hitsPerTile) total += n;
     state.counters["Mhits_per_frame"] = double(total) * 1e-6;
+    state.counters["cpu_ms_per_frame"] =
+        (ProcessCpuSeconds() - cpu0) / double(state.iterations()) * 1e3;
+    SetThreadCount(0);
+}
+
+// The per-frame part of the raster alone: every vertex projected, every triangle binned.
+void BM_RasterBuild(benchmark::State &state, int threads) {
+    const Volume &vol = BenchVolume();
+    const EmbreeScene &scene = BenchScene();
+    SetThreadCount(threads);
+    Camera cam = BenchCamera(vol, Projection::Orthographic, gImage, gImage);
+    for (auto _ : state) {
+        std::unique_ptr<PrimaryRaster> raster = scene.Rasterize(cam);
+        benchmark::DoNotOptimize(raster.get());
+    }
     SetThreadCount(0);
 }
 
@@ -165,14 +211,24 @@ int main(int argc, char **argv) {
                                  threads)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
-    benchmark::RegisterBenchmark((std::string("Mesh/TraceFrame/") + vol + t).c_str(), BM_TraceFrame,
-                                 threads)
+    benchmark::RegisterBenchmark((std::string("Mesh/TraceFrame/") + vol + t).c_str(), BM_HitsFrame,
+                                 false, threads)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
-    const std::pair<Frame, const char *> frames[] = {{Frame::Fast, "fast"},
-                                                     {Frame::Reference, "reference"},
-                                                     {Frame::FastWithMesh, "fast+mesh"},
-                                                     {Frame::ReferenceWithMesh, "reference+mesh"}};
+    benchmark::RegisterBenchmark((std::string("Mesh/RasterBuild/") + vol + t).c_str(),
+                                 BM_RasterBuild, threads)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark((std::string("Mesh/RasterFrame/") + vol + t).c_str(), BM_HitsFrame,
+                                 true, threads)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    const std::pair<Frame, const char *> frames[] = {
+        {Frame::Fast, "fast"},
+        {Frame::Reference, "reference"},
+        {Frame::FastWithMesh, "fast+mesh"},
+        {Frame::FastWithMeshTraced, "fast+mesh-traced"},
+        {Frame::ReferenceWithMesh, "reference+mesh"}};
     for (auto [frame, name] : frames)
         benchmark::RegisterBenchmark((std::string("Dvr/") + name + "/" + vol + t).c_str(), BM_Frame,
                                      frame, threads)

@@ -10,13 +10,15 @@
 
 #include "core/error.h"
 #include "core/math.h"
+#include "core/pow.h"
 
 namespace fluoray {
 
 // One mesh as the filter sees it: world-space normals, triangles and per-triangle
 // diffuse colour and alpha, plus the look's constants.
 struct GeometryData {
-    std::vector<glm::vec3> normals;  // world, unit; empty: use the geometric normal
+    std::vector<glm::vec3> positions;  // world (the raster's copy; Embree keeps its own)
+    std::vector<glm::vec3> normals;    // world, unit; empty: use the geometric normal
     std::vector<glm::uvec3> triangles;
     std::vector<glm::vec4> triangleColor;  // Kd, alpha per triangle; empty: `color`
     glm::vec4 color{1.0f};
@@ -62,34 +64,61 @@ glm::dmat3 RotationDeg(glm::dvec3 deg) {
     return rx(Radians(deg.x)) * ry(Radians(deg.y)) * rz(Radians(deg.z));
 }
 
-// The extended context the filter reads: where to record each lane's hits.
+// The extended context the filter reads: where to record each ray's crossings.
 struct CollectContext {
     RTCIntersectContext base;
-    const EmbreeScene::Impl *impl;
-    SurfaceHits *lanes;  // lanes[i] for ray i of the packet (N = 1: lanes[0])
-    bool occludeOnly;
+    std::vector<MeshCrossing> *lanes;  // lanes[id] for the ray with that id
 };
 
+void CollectFilter(const RTCFilterFunctionNArguments *args) {
+    const auto *ctx = reinterpret_cast<const CollectContext *>(args->context);
+    const unsigned int n = args->N;
+    RTCRayN *ray = args->ray;
+    RTCHitN *hit = args->hit;
+    for (unsigned int i = 0; i < n; ++i) {
+        if (args->valid[i] != -1) continue;
+        glm::vec3 dir(RTCRayN_dir_x(ray, n, i), RTCRayN_dir_y(ray, n, i), RTCRayN_dir_z(ray, n, i));
+        glm::vec3 ng(RTCHitN_Ng_x(hit, n, i), RTCHitN_Ng_y(hit, n, i), RTCHitN_Ng_z(hit, n, i));
+        MeshCrossing h{RTCRayN_tfar(ray, n, i),   RTCHitN_geomID(hit, n, i),
+                       RTCHitN_primID(hit, n, i), RTCHitN_u(hit, n, i),
+                       RTCHitN_v(hit, n, i),      ng};
+        // Facing sign, for merging twins: same mesh, same side.
+        if (glm::dot(ng, dir) > 0.0f) h.geometry |= 0x80000000u;
+        ctx->lanes[RTCRayN_id(ray, n, i)].push_back(h);
+        args->valid[i] = 0;  // reject: traversal goes on to the next surface
+    }
+}
+
 // Shading of one hit (core/mesh.h): two-sided headlight, premultiplied.
-SurfaceHit ShadeHit(const GeometryData &g, uint32_t geomID, uint32_t prim, float u, float v,
-                    glm::vec3 ng, glm::vec3 dir, float t, bool occludeOnly) {
+SurfaceHit ShadeHit(const GeometryData &g, const MeshCrossing &raw, glm::vec3 dir,
+                    bool occludeOnly) {
     SurfaceHit h;
-    h.t = t;
-    h.geometry = geomID;
-    glm::vec3 n = ng;
+    h.t = raw.t;
+    h.geometry = raw.geometry & 0x7fffffffu;
+    // The raster leaves the geometric normal to be made here, where it is needed.
+    auto geometric = [&] {
+        if (raw.ng != glm::vec3(0.0f)) return raw.ng;
+        const glm::uvec3 &tri = g.triangles[raw.primitive];
+        const glm::vec3 p0 = g.positions[tri.x];
+        return glm::cross(g.positions[tri.y] - p0, g.positions[tri.z] - p0);
+    };
+    glm::vec3 n;
     if (!g.normals.empty()) {
-        const glm::uvec3 &tri = g.triangles[prim];
+        const glm::uvec3 &tri = g.triangles[raw.primitive];
+        const float u = raw.u, v = raw.v;
         n = (1.0f - u - v) * g.normals[tri.x] + u * g.normals[tri.y] + v * g.normals[tri.z];
         // Interpolated normals can cancel; the geometric normal stands in.
-        if (!(glm::dot(n, n) > 1e-12f)) n = ng;
+        if (!(glm::dot(n, n) > 1e-12f)) n = geometric();
+    } else {
+        n = geometric();
     }
     float len = glm::length(n);
     n = len > 0.0f ? n / len : -dir;
     float cosine = glm::dot(n, dir);
     if (cosine > 0.0f) n = -n;  // turned towards the eye
     float lambda = std::fabs(cosine);
-    glm::vec4 kd = g.triangleColor.empty() ? g.color : g.triangleColor[prim];
-    float spec = g.specular * std::pow(lambda, g.shininess);
+    glm::vec4 kd = g.triangleColor.empty() ? g.color : g.triangleColor[raw.primitive];
+    float spec = g.specular * PowF(lambda, g.shininess);
     glm::vec3 rgb;
     for (int c = 0; c < 3; ++c) rgb[c] = std::max(lambda * kd[c] + spec, g.ambient * kd[c]);
     float a = kd.a;
@@ -98,32 +127,19 @@ SurfaceHit ShadeHit(const GeometryData &g, uint32_t geomID, uint32_t prim, float
     return h;
 }
 
-void CollectFilter(const RTCFilterFunctionNArguments *args) {
-    const auto *ctx = reinterpret_cast<const CollectContext *>(args->context);
-    const auto *g = static_cast<const GeometryData *>(args->geometryUserPtr);
-    const unsigned int n = args->N;
-    for (unsigned int i = 0; i < n; ++i) {
-        if (args->valid[i] != -1) continue;
-        RTCRayN *ray = args->ray;
-        RTCHitN *hit = args->hit;
-        glm::vec3 dir(RTCRayN_dir_x(ray, n, i), RTCRayN_dir_y(ray, n, i), RTCRayN_dir_z(ray, n, i));
-        glm::vec3 ng(RTCHitN_Ng_x(hit, n, i), RTCHitN_Ng_y(hit, n, i), RTCHitN_Ng_z(hit, n, i));
-        unsigned int geomID = RTCHitN_geomID(hit, n, i);
-        ctx->lanes[i].hits.push_back(ShadeHit(*g, geomID, RTCHitN_primID(hit, n, i),
-                                              RTCHitN_u(hit, n, i), RTCHitN_v(hit, n, i), ng, dir,
-                                              RTCRayN_tfar(ray, n, i), ctx->occludeOnly));
-        // Facing sign, for merging twins below: stored in the normal's orientation
-        // relative to Ng is lost, so keep it in the geometry id's top bit.
-        if (glm::dot(ng, dir) > 0.0f) ctx->lanes[i].hits.back().geometry |= 0x80000000u;
-        args->valid[i] = 0;  // reject: traversal goes on to the next surface
+// Sorts, merges the twins of shared edges, then shades what is left (shading a twin
+// that the merge drops would be wasted) and fills depths.
+void FinishHits(const EmbreeScene::Impl &impl, const Ray &ray, const Camera &camera,
+                bool occludeOnly, std::vector<MeshCrossing> *raw, SurfaceHits *hits) {
+    std::vector<MeshCrossing> &h = *raw;
+    // Stable insertion sort: lists are short and Embree finds them nearly in order
+    // (std::stable_sort would allocate a buffer per ray).
+    for (size_t i = 1; i < h.size(); ++i) {
+        MeshCrossing x = h[i];
+        size_t k = i;
+        for (; k > 0 && x.t < h[k - 1].t; --k) h[k] = h[k - 1];
+        h[k] = x;
     }
-}
-
-// Sorts, merges the twins of shared edges and fills depths.
-void FinishHits(const Ray &ray, const Camera &camera, SurfaceHits *hits) {
-    std::vector<SurfaceHit> &h = hits->hits;
-    std::stable_sort(h.begin(), h.end(),
-                     [](const SurfaceHit &a, const SurfaceHit &b) { return a.t < b.t; });
     size_t out = 0;
     for (size_t i = 0; i < h.size(); ++i) {
         bool twin = false;
@@ -134,10 +150,12 @@ void FinishHits(const Ray &ray, const Camera &camera, SurfaceHits *hits) {
         if (!twin) h[out++] = h[i];
     }
     h.resize(out);
-    float depth0 = camera.Depth(ray.o);
-    float depthPerT = float(glm::dot(glm::dvec3(ray.d), camera.forward));
-    for (SurfaceHit &s : h) {
-        s.geometry &= 0x7fffffffu;
+    const float depth0 = camera.Depth(ray.o);
+    const float depthPerT = float(glm::dot(glm::dvec3(ray.d), camera.forward));
+    hits->hits.resize(out);
+    for (size_t i = 0; i < out; ++i) {
+        SurfaceHit &s = hits->hits[i];
+        s = ShadeHit(impl.geometries[h[i].geometry & 0x7fffffffu], h[i], ray.d, occludeOnly);
         s.depth = depth0 + s.t * depthPerT;
     }
 }
@@ -210,6 +228,7 @@ EmbreeScene::EmbreeScene(const std::vector<Mesh> &meshes) : impl_(std::make_uniq
                         m.error + ")");
         }
         const glm::dvec3 shift = tr.translate + tr.pivot;
+        g.positions.resize(nv);
         for (size_t i = 0; i < nv; ++i) {
             glm::dvec3 p = shift + rs * (glm::dvec3(mesh.positions[i]) - tr.pivot);
             if (!std::isfinite(p.x + p.y + p.z)) {
@@ -218,6 +237,7 @@ EmbreeScene::EmbreeScene(const std::vector<Mesh> &meshes) : impl_(std::make_uniq
                             " is not finite after the transform");
             }
             vb[3 * i] = float(p.x), vb[3 * i + 1] = float(p.y), vb[3 * i + 2] = float(p.z);
+            g.positions[i] = glm::vec3(vb[3 * i], vb[3 * i + 1], vb[3 * i + 2]);
         }
         std::memcpy(ib, mesh.triangles.data(), mesh.triangles.size() * sizeof(glm::uvec3));
         rtcSetGeometryUserData(geom, &g);
@@ -247,11 +267,11 @@ void EmbreeScene::Trace(const Ray &ray, const Camera &camera, bool occludeOnly,
                         SurfaceHits *hits) const {
     hits->Clear();
     if (Empty()) return;
+    thread_local std::vector<MeshCrossing> raw;
+    raw.clear();
     CollectContext ctx;
     rtcInitIntersectContext(&ctx.base);
-    ctx.impl = impl_.get();
-    ctx.lanes = hits;
-    ctx.occludeOnly = occludeOnly;
+    ctx.lanes = &raw;
     RTCRayHit rh;
     rh.ray.org_x = ray.o.x, rh.ray.org_y = ray.o.y, rh.ray.org_z = ray.o.z;
     rh.ray.dir_x = ray.d.x, rh.ray.dir_y = ray.d.y, rh.ray.dir_z = ray.d.z;
@@ -264,7 +284,7 @@ void EmbreeScene::Trace(const Ray &ray, const Camera &camera, bool occludeOnly,
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(impl_->scene, &ctx.base, &rh);
-    FinishHits(ray, camera, hits);
+    FinishHits(*impl_, ray, camera, occludeOnly, &raw, hits);
 }
 
 void EmbreeScene::Trace16(const Ray *rays, int count, const Camera &camera, bool occludeOnly,
@@ -272,12 +292,12 @@ void EmbreeScene::Trace16(const Ray *rays, int count, const Camera &camera, bool
     for (int i = 0; i < count; ++i) hits[i].Clear();
     if (Empty() || count <= 0) return;
     count = std::min(count, 16);
+    thread_local std::vector<MeshCrossing> raw[16];
+    for (int i = 0; i < count; ++i) raw[i].clear();
     CollectContext ctx;
     rtcInitIntersectContext(&ctx.base);
     ctx.base.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // a row of primary rays
-    ctx.impl = impl_.get();
-    ctx.lanes = hits;
-    ctx.occludeOnly = occludeOnly;
+    ctx.lanes = raw;
     alignas(64) int valid[16];
     alignas(64) RTCRayHit16 rh;
     for (int i = 0; i < 16; ++i) {
@@ -295,13 +315,46 @@ void EmbreeScene::Trace16(const Ray *rays, int count, const Camera &camera, bool
         rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
     }
     rtcIntersect16(valid, impl_->scene, &ctx.base, &rh);
-    for (int i = 0; i < count; ++i) FinishHits(rays[i], camera, &hits[i]);
+    for (int i = 0; i < count; ++i)
+        FinishHits(*impl_, rays[i], camera, occludeOnly, &raw[i], &hits[i]);
+}
+
+std::unique_ptr<PrimaryRaster> EmbreeScene::Rasterize(const Camera &camera) const {
+    if (Empty() || !PrimaryRaster::Supports(camera)) return nullptr;
+    std::vector<RasterMesh> meshes;
+    for (const GeometryData &g : impl_->geometries)
+        meshes.push_back(RasterMesh{g.positions.data(), g.positions.size(), g.triangles.data(),
+                                    g.triangles.size()});
+    auto raster = std::make_unique<PrimaryRaster>(meshes, camera);
+    if (!raster->Valid()) return nullptr;
+    return raster;
+}
+
+void EmbreeScene::FinishTile(const PrimaryRaster &raster, const Camera &camera, ROI tile,
+                             bool occludeOnly, std::vector<SurfaceHits> *hits) const {
+    const int w = tile.Width(), h = tile.Height();
+    thread_local std::vector<std::vector<MeshCrossing>> crossings;
+    if (crossings.size() < size_t(w) * size_t(h)) crossings.resize(size_t(w) * size_t(h));
+    raster.Crossings(tile, crossings.data());
+    for (int y = tile.y0; y < tile.y1; ++y)
+        for (int x = tile.x0; x < tile.x1; ++x) {
+            const size_t i = size_t(y - tile.y0) * w + size_t(x - tile.x0);
+            SurfaceHits &out = (*hits)[i];
+            out.Clear();
+            if (crossings[i].empty()) continue;
+            FinishHits(*impl_, camera.GenerateRay(x + 0.5, y + 0.5), camera, occludeOnly,
+                       &crossings[i], &out);
+        }
 }
 
 void TraceTile(const SurfaceLayer &layer, const Camera &camera, ROI tile,
                std::vector<SurfaceHits> *hits) {
     const int w = tile.Width(), h = tile.Height();
     if (hits->size() < size_t(w) * size_t(h)) hits->resize(size_t(w) * size_t(h));
+    if (layer.Active() && layer.raster && layer.raster->Matches(camera)) {
+        layer.scene->FinishTile(*layer.raster, camera, tile, layer.occludeOnly, hits);
+        return;
+    }
     Ray rays[16];
     for (int y = tile.y0; y < tile.y1; ++y)
         for (int x0 = tile.x0; x0 < tile.x1; x0 += 16) {

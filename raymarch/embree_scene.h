@@ -8,7 +8,13 @@
 // sorted by t. No tnear stepping, hence no self-intersection epsilon and no fixed peel
 // count: any number of transparent layers is exact. A ray through an edge shared by two
 // triangles of one mesh is reported by both (watertight); such twins (same mesh, same
-// side, |Δt| ≤ 1e-5·max(1, t)) are merged into one hit.
+// side, |Δt| ≤ 1e-5·max(1, t)) are merged into one hit. Hits are shaded after the merge.
+//
+// The pixel rays of an orthographic frame need no tracing: Rasterize gives the frame's
+// PrimaryRaster (primary_raster.h), and TraceTile reads a tile's crossings from it when
+// the SurfaceLayer carries one for its camera — the same hits (the same surfaces in the
+// same order, t to float rounding), merged and shaded the same way, 1.8× cheaper for
+// the benchmark's million triangles (docs/meshes.md).
 //
 // Shading (core/mesh.h): the two-sided headlight rgb = max(λ·Kd + Ks·λ^shininess, Ka),
 // λ = |n·d| with n the interpolated vertex normal, then premultiplied by the mesh alpha.
@@ -23,6 +29,7 @@
 #include "core/image.h"
 #include "core/mesh.h"
 #include "core/ray.h"
+#include "raymarch/primary_raster.h"
 #include "raymarch/surface_hits.h"
 
 namespace fluoray {
@@ -46,6 +53,13 @@ class EmbreeScene {
     void Trace16(const Ray *rays, int count, const Camera &camera, bool occludeOnly,
                  SurfaceHits *hits) const;
 
+    // The meshes rasterized for `camera`'s pixel rays (primary_raster.h), or null where
+    // the raster does not apply (perspective, an empty scene): TraceTile then traces.
+    std::unique_ptr<PrimaryRaster> Rasterize(const Camera &camera) const;
+    // The hits of a tile's pixel rays from the raster: hits[(y − y0)·w + (x − x0)].
+    void FinishTile(const PrimaryRaster &raster, const Camera &camera, ROI tile, bool occludeOnly,
+                    std::vector<SurfaceHits> *hits) const;
+
     // The world-space mesh data, shared with the filter callback.
     struct Impl;
 
@@ -60,6 +74,9 @@ class EmbreeScene {
 struct SurfaceLayer {
     const EmbreeScene *scene = nullptr;
     bool occludeOnly = false;
+    // The meshes rasterized for this frame's camera (EmbreeScene::Rasterize), if the
+    // frame made one: TraceTile then reads a tile's hits from it instead of tracing.
+    const PrimaryRaster *raster = nullptr;
     bool Active() const { return scene && !scene->Empty(); }
 };
 

@@ -1,0 +1,88 @@
+// PrimaryRaster: every crossing of an orthographic camera's pixel rays with triangle
+// meshes, found by rasterizing the triangles once per frame instead of tracing each
+// pixel ray through a BVH (embree_scene.h uses it for the tiles of a frame).
+//
+// An orthographic pixel ray crosses a triangle exactly when its pixel centre lies inside
+// the triangle projected onto the image plane, so the crossings of all pixel rays are
+// the fragments of the triangles. Per frame: every vertex is projected once into fixed
+// point (16 fraction bits of a pixel), every triangle is binned into the 16×16-pixel
+// bins its pixel centres fall in; per tile, the tile's bins are rasterized. The edge
+// functions are exact integers, and a pixel centre exactly on an edge or vertex belongs
+// to the triangle for which that edge is a top or left edge (the GPU fill rule), so a
+// ray through an edge or vertex shared by triangles of one surface meets that surface
+// exactly once, and a ray between two triangles never slips through. The depth t is the
+// triangle's plane at the pixel centre (barycentric interpolation of the vertex depths).
+// Moving vertices to the fixed-point grid moves coverage by at most 2^-17 pixel.
+//
+// Perspective cameras, and views in which a vertex projects farther than 2^40 pixels
+// from the image, are not supported (Supports / Valid): the caller traces instead.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "core/camera.h"
+#include "core/image.h"
+
+namespace fluoray {
+
+// One crossing of a ray with a triangle, before shading (embree_scene.h shades it).
+struct MeshCrossing {
+    float t;
+    uint32_t geometry;  // mesh index; top bit set where the ray meets the triangle's back
+    uint32_t primitive;
+    float u, v;    // barycentric weights of the triangle's second and third vertex
+    glm::vec3 ng;  // geometric normal, cross(p1 − p0, p2 − p0), not unit; 0: not made yet
+};
+
+// One mesh as the raster reads it: world-space positions and triangles (not owned).
+struct RasterMesh {
+    const glm::vec3 *positions = nullptr;
+    size_t vertexCount = 0;
+    const glm::uvec3 *triangles = nullptr;
+    size_t triangleCount = 0;
+};
+
+class PrimaryRaster {
+  public:
+    static bool Supports(const Camera &camera) {
+        return camera.projection == Projection::Orthographic;
+    }
+    // Projects and bins every triangle for `camera`'s pixel rays (camera.GenerateRay at
+    // pixel centres, t in [0, ∞)). Runs in parallel. The meshes must outlive the raster.
+    PrimaryRaster(const std::vector<RasterMesh> &meshes, const Camera &camera);
+
+    // False when the view is out of the raster's range (see above).
+    bool Valid() const { return valid_; }
+    // True when `camera` has the same pixel rays as the raster's.
+    bool Matches(const Camera &camera) const;
+
+    // The crossings of the pixel rays of `tile`, unsorted: out[(y − y0)·w + (x − x0)]
+    // (cleared first; out must hold at least w·h lists).
+    void Crossings(ROI tile, std::vector<MeshCrossing> *out) const;
+
+  private:
+    struct Vertex {
+        int64_t x, y;  // pixel position, 16 fraction bits; pixel centres at i + ½
+        double t;      // depth along the ray
+    };
+    struct Triangle {
+        uint32_t mesh, primitive;
+    };
+    template <typename Int>
+    void RasterizeTriangle(const Triangle &tri, ROI region, ROI tile,
+                           std::vector<MeshCrossing> *out) const;
+
+    Camera camera_;
+    bool valid_ = true;
+    bool small_ = true;  // every vertex and pixel centre within ±2^29: int64 edge functions
+    std::vector<RasterMesh> meshes_;
+    std::vector<std::vector<Vertex>> vertices_;  // per mesh
+    int binsX_ = 0, binsY_ = 0;
+    std::vector<uint32_t> binStart_;  // triangles of bin b: binTriangles_[binStart_[b] ..]
+    std::vector<Triangle> binTriangles_;
+};
+
+}  // namespace fluoray
