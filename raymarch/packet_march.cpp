@@ -36,6 +36,15 @@ using MI = hn::Mask<DI>;
 
 constexpr size_t kLanes = hn::MaxLanes(DF());
 
+// Sanitized builds keep one out-of-line copy of a packet's step and compositing per packet
+// type instead of inlining them into the two-packet loop: inlined, -O1 with ASan and UBSan
+// took about 14 minutes to compile this file. The checked code is the same.
+#if defined(__SANITIZE_ADDRESS__)
+#define FLUORAY_PACKET_INLINE HWY_NOINLINE
+#else
+#define FLUORAY_PACKET_INLINE HWY_INLINE
+#endif
+
 // Certified jumps stop this far (in voxels) short of the empty cube's exit faces: far
 // more than the rounding of p = o + t·d and of the face crossings t = (face − o)/d. (The
 // entry side needs no margin: the lane's own sample lies in the cube, and positions
@@ -327,8 +336,8 @@ struct Packet {
 
     // DVR shading: channel m's headlight factor of the gradient, per lane; 1 where the
     // neighbourhood is flat (no normal: left unshaded).
-    HWY_INLINE VF HeadlightVec(const MarchContext &m, const Constants &cc, VF gx, VF gy,
-                               VF gz) const {
+    FLUORAY_PACKET_INLINE VF HeadlightVec(const MarchContext &m, const Constants &cc, VF gx, VF gy,
+                                          VF gz) const {
         const DF df;
         const VF nx = hn::Mul(gx, cc.spacingX), ny = hn::Mul(gy, cc.spacingY),
                  nz = hn::Mul(gz, cc.spacingZ);
@@ -350,7 +359,7 @@ struct Packet {
     }
 
     // DVR fog (raymarch/integrator.h Fog) at eye depth d, per lane.
-    HWY_INLINE VF FogVec(VF d) const {
+    FLUORAY_PACKET_INLINE VF FogVec(VF d) const {
         const DF df;
         const MarchContext &m = *f.march;
         if (m.fogFold) d = hn::Abs(hn::Sub(d, hn::Set(df, m.fogEye)));
@@ -365,8 +374,9 @@ struct Packet {
     // DVR: channel m's sample value x at p composited onto the lanes in `live` (the
     // reference's loop body: thresholds, gradient, curve, colour, shading, fog, surface
     // depth, "over", depth).
-    HWY_INLINE void CompositeDvr(const Constants &cc, const MarchContext &m, const Fetch<T> &ft,
-                                 VF x, VF px, VF py, VF pz, VF here, MF live) {
+    FLUORAY_PACKET_INLINE void CompositeDvr(const Constants &cc, const MarchContext &m,
+                                            const Fetch<T> &ft, VF x, VF px, VF py, VF pz, VF here,
+                                            MF live) {
         const DF df;
         const TransferFunctionConstants &tfc = m.tf;
         VF v;
@@ -408,7 +418,7 @@ struct Packet {
     }
 
     // One sample (or jump) of every running lane.
-    HWY_INLINE void Step() {
+    FLUORAY_PACKET_INLINE void Step() {
         const DF df;
         const DI di;
         ++steps;
