@@ -384,8 +384,8 @@ struct Packet {
         if (hn::AllFalse(df, pass)) return;  // every sample rejected
         // The gradient, for shading or the boundary term.
         VF gx = hn::Zero(df), gy = gx, gz = gx, gm = gx;
-        if (m.needGradient) {
-            GradientVec(ft, cc, px, py, pz, &gx, &gy, &gz);
+        if (m.needGradient) GradientVec(ft, cc, px, py, pz, &gx, &gy, &gz);
+        if (tfc.boundary > 0.0f) {  // its magnitude only for the boundary term (step 4)
             gm = hn::Mul(
                 cc.gradientScale,
                 hn::Sqrt(hn::Add(hn::Add(hn::Mul(gx, gx), hn::Mul(gy, gy)), hn::Mul(gz, gz))));
@@ -459,7 +459,8 @@ struct Packet {
             const VF bound = hn::GatherIndex(df, f.tBound, cell);
             if (wantSurface) pending = hn::Eq(surface, inf);
             // A cell below the lane's guess is skipped too: if the ray's maximum reaches the
-            // guess, no sample of that cell could be it (MipGuess; checked in Finish).
+            // guess, no sample of that cell could be it (TileQueue; a ray whose maximum falls
+            // short is marched again, in MarchTileTyped).
             MF dead = hn::And(hn::Or(hn::Le(bound, best), hn::Lt(bound, guess)), hn::Not(pending));
             skip = hn::And(hn::RebindMask(di, dead), skippable);
             km1 = hn::Zero(di);
