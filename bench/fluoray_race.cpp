@@ -131,7 +131,7 @@ int RaceRender(const std::string &dir, RenderMode mode, Projection proj, int fra
     if (const char *e = std::getenv("FLUORAY_RACE_IMAGE")) side = std::max(1, std::atoi(e));
     Camera cam = BenchCamera(v, proj, side, side);
     auto t0 = std::chrono::steady_clock::now();
-    MacrocellGrid grid = BuildMacrocellGrid(v);
+    MacrocellGrid grid = BuildMacrocellGrid(v, mode == RenderMode::Dvr);
     double gridMs =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() * 1e3;
     FastMarchOptions fo;

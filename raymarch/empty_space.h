@@ -30,25 +30,50 @@ namespace fluoray {
 constexpr int kMacrocellShift = 3;
 constexpr int kMacrocellSize = 1 << kMacrocellShift;  // B; 8³: 4³ was 7% faster in DVR, 5% slower
                                                       // in MIP and over the memory budget
+// The packet marcher's DVR skips by sub-cells of B/2 (4³; measured 8% faster than by
+// cells, while MIP, which compares cell bounds, is 5% slower with them): each cell split in
+// two along each axis, sub-cell s owning the base voxels [s·B/2, (s + 1)·B/2) with the
+// same one-voxel apron and the same infinite first and last ones. Cell c's sub-cells are
+// 2c and 2c + 1 per axis (the last cell may have only the first).
+constexpr int kSubcellShift = kMacrocellShift - 1;
+constexpr int kSubcellSize = 1 << kSubcellShift;
+
+// Raw (min, max) of a sub-cell of a u8 or u16 volume.
+struct SubcellRange {
+    uint16_t lo, hi;
+};
 
 struct MacrocellGrid {
     glm::ivec3 volumeSize{0};
     glm::ivec3 cells{0};
     std::vector<glm::vec2> range;  // raw (min, max) per cell, x fastest
+    // Per sub-cell, x fastest, for u8 and u16 volumes (2 MB for 512×512×128: a sixteenth
+    // of the voxels' bytes); empty for f32 volumes, whose live cells are live throughout.
+    glm::ivec3 subcells{0};
+    std::vector<SubcellRange> subRange;
 
     size_t Index(int cx, int cy, int cz) const {
         return size_t(cx) + size_t(cells.x) * (size_t(cy) + size_t(cells.y) * size_t(cz));
     }
-    size_t Bytes() const { return range.size() * sizeof(glm::vec2); }
+    size_t SubIndex(int sx, int sy, int sz) const {
+        return size_t(sx) + size_t(subcells.x) * (size_t(sy) + size_t(subcells.y) * size_t(sz));
+    }
+    size_t Bytes() const {
+        return range.size() * sizeof(glm::vec2) + subRange.size() * sizeof(SubcellRange);
+    }
 };
 
 // Cells on an axis of n voxels: every base voxel i in [0, max(n − 2, 0)] has one.
 inline int MacrocellCount(int n) {
     return (n > 1 ? n - 2 : 0) / kMacrocellSize + 1;
 }
+inline int SubcellCount(int n) {
+    return (n > 1 ? n - 2 : 0) / kSubcellSize + 1;
+}
 
-// One streaming pass over the voxels, parallel over rows of cells.
-MacrocellGrid BuildMacrocellGrid(const Volume &volume);
+// One streaming pass over the voxels, parallel over rows of cells (of sub-cells, when
+// `subcells` asks for their ranges too: DVR reads them, MIP does not).
+MacrocellGrid BuildMacrocellGrid(const Volume &volume, bool subcells = true);
 
 // The scaled value v = s·x (or 1 − s·x inverted) of a raw value, with the exact float
 // operations of the reference marcher, so it is monotone in the raw value in the same way.
@@ -75,6 +100,14 @@ std::vector<float> ClassifyMacrocells(const MacrocellGrid &grid,
 // so that a 32-bit gather can read the byte of any cell.
 constexpr int kMaxEmptyDistance = 8;
 std::vector<uint8_t> EmptyDistance(const MacrocellGrid &grid, const std::vector<float> &vMax);
+
+// vMax per sub-cell (x fastest), as ClassifyMacrocells per cell. A grid without sub-cell
+// ranges (f32) gives each sub-cell its cell's vMax.
+std::vector<float> ClassifySubcells(const MacrocellGrid &grid, const TransferFunctionConstants &tf);
+
+// EmptyDistance over the sub-cells (`subcells` of them per axis), in sub-cells: the packet
+// marcher's DVR skipping.
+std::vector<uint8_t> SubcellEmptyDistance(glm::ivec3 subcells, const std::vector<float> &vMax);
 
 // MIP modes: per cell, an upper bound on the curve value t (spec section 1 step 5) of any
 // sample the cell owns, −∞ where every sample is rejected: t(vMax) raised by the

@@ -24,6 +24,7 @@ struct FastContext {
     bool dvr = false;
     // DVR: EmptyDistance (0 = live; k > 0: the cube of radius k − 1 around is empty).
     std::vector<uint8_t> emptyDistance;
+    std::vector<uint8_t> subEmptyDistance;  // the packets' (SubcellEmptyDistance)
     // MIP modes: MipCellBound, and its maximum over the grid.
     std::vector<float> tBound;
     float tBoundMax = kInfinity;
@@ -406,7 +407,7 @@ ChannelImage RenderChannelFast(const Volume &volume, const TransferFunction &tf,
     fc.march = CommitMarch(volume, tf, settings, camera);
     MacrocellGrid ownGrid;
     if (!options.grid || options.grid->volumeSize != volume.size) {
-        ownGrid = BuildMacrocellGrid(volume);
+        ownGrid = BuildMacrocellGrid(volume, settings.mode == RenderMode::Dvr);
         fc.grid = &ownGrid;
     } else {
         fc.grid = options.grid;
@@ -416,6 +417,9 @@ ChannelImage RenderChannelFast(const Volume &volume, const TransferFunction &tf,
         const std::vector<float> vMax = ClassifyMacrocells(*fc.grid, fc.march.tf);
         if (fc.dvr) {
             fc.emptyDistance = EmptyDistance(*fc.grid, vMax);
+            if (options.packets)
+                fc.subEmptyDistance = SubcellEmptyDistance(fc.grid->subcells,
+                                                           ClassifySubcells(*fc.grid, fc.march.tf));
         } else {
             fc.tBound = MipCellBound(vMax, fc.march.tf);
             fc.tBoundMax = *std::max_element(fc.tBound.begin(), fc.tBound.end());
@@ -447,8 +451,8 @@ ChannelImage RenderChannelFast(const Volume &volume, const TransferFunction &tf,
         PacketFrame frame;
         frame.march = &fc.march;
         frame.view = fc.view;
-        frame.cells = fc.grid->cells;
-        frame.emptyDistance = fc.emptyDistance.data();
+        frame.cells = fc.dvr ? fc.grid->subcells : fc.grid->cells;
+        frame.emptyDistance = fc.subEmptyDistance.data();
         frame.tBound = fc.tBound.data();
         frame.tBoundMax = fc.tBoundMax;
         frame.surfaces = surfaces;

@@ -173,8 +173,10 @@ HWY_INLINE void ColorVec(const TransferFunctionConstants &tf, const Constants &c
 }
 
 // The t of the last sample certainly inside the cube of cells [c − km1, c + km1] per
-// axis (clipped to the grid, whose first and last cells extend to infinity), as the
-// first sample after it: max(j + 1, jB + 1), or n when the ray never leaves the cube.
+// axis (clipped to the grid, whose first and last cells extend to infinity; cells of
+// 2^kShift voxels), as the first sample after it: max(j + 1, jB + 1), or n when the ray
+// never leaves the cube.
+template <int kShift>
 HWY_INLINE VI JumpVec(const LaneState &s, const Constants &c, VI j, VI n, VI cx, VI cy, VI cz,
                       VI km1) {
     const DF df;
@@ -189,8 +191,7 @@ HWY_INLINE VI JumpVec(const LaneState &s, const Constants &c, VI j, VI n, VI cx,
         const MF finite = hn::Or(hn::And(pos, hn::RebindMask(df, hn::Lt(hiCell, last))),
                                  hn::And(neg, hn::RebindMask(df, hn::Gt(loCell, hn::Zero(di)))));
         const VI faceCell = hn::IfThenElse(hn::RebindMask(di, pos), hn::Add(hiCell, one), loCell);
-        const VF face =
-            hn::ConvertTo(df, hn::ShiftLeft<kMacrocellShift>(faceCell));  // × kMacrocellSize
+        const VF face = hn::ConvertTo(df, hn::ShiftLeft<kShift>(faceCell));  // × the cell size
         const VF tn = hn::Mul(hn::Sub(face, ov), iv);
         return hn::IfThenElse(finite, hn::Sub(tn, hn::Mul(margin, hn::Abs(iv))), inf);
     };
@@ -208,6 +209,9 @@ HWY_INLINE VI JumpVec(const LaneState &s, const Constants &c, VI j, VI n, VI cx,
 // N rays in flight as vectors: loaded from a LaneState, stepped, stored back.
 template <typename T, bool kDvr>
 struct Packet {
+    // DVR skips by sub-cells (4³ voxels), MIP by cells (8³): finer cells paid off for DVR
+    // (−8%) and not for MIP (+5%), which compares against each cell's bound.
+    static constexpr int kShift = kDvr ? kSubcellShift : kMacrocellShift;
     const PacketFrame &f;
     const Constants &c;  // channel 0's (and the grid's)
     const TransferFunctionConstants &tf;
@@ -437,8 +441,8 @@ struct Packet {
         ClampAxisVec(px, c.hiX, c.baseMaxX, &qx, &ix);
         ClampAxisVec(py, c.hiY, c.baseMaxY, &qy, &iy);
         ClampAxisVec(pz, c.hiZ, c.baseMaxZ, &qz, &iz);
-        const VI cx = hn::ShiftRight<kMacrocellShift>(ix), cy = hn::ShiftRight<kMacrocellShift>(iy),
-                 cz = hn::ShiftRight<kMacrocellShift>(iz);
+        const VI cx = hn::ShiftRight<kShift>(ix), cy = hn::ShiftRight<kShift>(iy),
+                 cz = hn::ShiftRight<kShift>(iz);
         const VI cell = hn::Add(cx, hn::Mul(c.cellsX, hn::Add(cy, hn::Mul(c.cellsY, cz))));
 
         // 2. Which lanes sample and which jump.
@@ -553,7 +557,7 @@ struct Packet {
         // 4. Advance: the next sample, a jump, or the end.
         VI next = hn::Add(j, hn::Set(di, 1));
         if (!hn::AllFalse(di, skip))
-            next = hn::IfThenElse(skip, JumpVec(s, c, j, n, cx, cy, cz, km1), next);
+            next = hn::IfThenElse(skip, JumpVec<kShift>(s, c, j, n, cx, cy, cz, km1), next);
         next = hn::Min(next, n);
         j = next;
         running = hn::AndNot(ended, hn::And(running, hn::Lt(j, n)));
@@ -872,25 +876,23 @@ ChannelImage RenderDepthGroupPacket(const std::vector<MarchContext> &contexts,
             !PacketMarchSupports(ctx, view, meshes))
             return ChannelImage{};
     }
-    // The group's empty space: a cell is empty where every channel rejects every sample.
+    // The group's empty space: a sub-cell is empty where every channel rejects every sample.
     std::vector<float> live;
+    glm::ivec3 subcells{0};
     for (int ch = 0; ch < n; ++ch) {
         const MacrocellGrid grid = BuildMacrocellGrid(*contexts[size_t(ch)].volume);
-        std::vector<float> vMax = ClassifyMacrocells(grid, contexts[size_t(ch)].tf);
+        std::vector<float> vMax = ClassifySubcells(grid, contexts[size_t(ch)].tf);
+        subcells = grid.subcells;
         if (live.empty()) live.assign(vMax.size(), -kInfinity);
         for (size_t i = 0; i < vMax.size(); ++i)
             live[i] = std::max(live[i], vMax[i] == -kInfinity ? -kInfinity : 0.0f);
     }
-    MacrocellGrid shape;
-    shape.volumeSize = c0.volume->size;
-    shape.cells = {MacrocellCount(shape.volumeSize.x), MacrocellCount(shape.volumeSize.y),
-                   MacrocellCount(shape.volumeSize.z)};
-    const std::vector<uint8_t> empty = EmptyDistance(shape, live);
+    const std::vector<uint8_t> empty = SubcellEmptyDistance(subcells, live);
 
     PacketFrame frame;
     frame.march = &c0;
     frame.view = views[0];
-    frame.cells = shape.cells;
+    frame.cells = subcells;
     frame.emptyDistance = empty.data();
     frame.surfaces = meshes ? &surfaces : nullptr;
     frame.channels = n;

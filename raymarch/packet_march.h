@@ -39,9 +39,10 @@ constexpr int kMaxPacketChannels = 8;  // channels of a depth group the packets 
 struct PacketFrame {
     const MarchContext *march = nullptr;
     VoxelView view;
-    glm::ivec3 cells{0};  // the macrocell grid's size
-    // DVR: EmptyDistance per cell, padded to whole 32-bit words (a gather reads the word
-    // that holds a cell's byte).
+    // The cells the mode skips by: DVR sub-cells (MacrocellGrid::subcells), MIP cells.
+    glm::ivec3 cells{0};
+    // DVR: SubcellEmptyDistance per sub-cell, padded to whole 32-bit words (a gather reads
+    // the word that holds a sub-cell's byte).
     const uint8_t *emptyDistance = nullptr;
     // MIP modes: MipCellBound per cell and its maximum over the grid.
     const float *tBound = nullptr;

@@ -412,6 +412,125 @@ TEST(MacrocellGrid, EmptyDistanceIsChebyshevToTheNearestLiveCell) {
     for (uint8_t v : EmptyDistance(g, none)) ASSERT_EQ(v, kMaxEmptyDistance);
 }
 
+TEST(MacrocellGrid, SubcellsAreLiveWhereAVoxelReaches) {
+    // 20 × 12 × 10 voxels: 3 × 2 × 2 cells of 8³, 5 × 3 × 3 sub-cells of 4³. Sub-cell s
+    // covers voxels [4s, 4s + 4] (its own and the apron), so one bright voxel at
+    // (8, 4, 5) makes sub-cells x ∈ {1, 2}, y ∈ {0, 1}, z = 1 live and no other.
+    Volume vol({20, 12, 10}, VoxelType::U16);
+    vol.SetValue(8, 4, 5, 3000.0f);
+    vol.ComputeRange();
+    const MacrocellGrid g = BuildMacrocellGrid(vol);
+    ASSERT_EQ(g.cells, glm::ivec3(3, 2, 2));
+    ASSERT_EQ(g.subcells, glm::ivec3(5, 3, 3));
+    EXPECT_EQ(g.subRange[g.SubIndex(2, 1, 1)].hi, 3000);
+    EXPECT_EQ(g.subRange[g.SubIndex(3, 1, 1)].hi, 0);
+    EXPECT_EQ(g.range[g.Index(0, 0, 0)].y, 3000.0f);  // a cell is its sub-cells' union
+    EXPECT_EQ(g.range[g.Index(1, 0, 0)].y, 3000.0f);
+    EXPECT_EQ(g.range[g.Index(2, 0, 0)].y, 0.0f);
+    TransferFunction t;
+    t.low = 0.1f;
+    const TransferFunctionConstants tf = CommitTransferFunction(t, vol, 1.0f);
+    const std::vector<float> v = ClassifySubcells(g, tf);
+    for (int z = 0; z < 3; ++z)
+        for (int y = 0; y < 3; ++y)
+            for (int x = 0; x < 5; ++x) {
+                const bool live = (x == 1 || x == 2) && (y == 0 || y == 1) && z == 1;
+                EXPECT_EQ(v[g.SubIndex(x, y, z)] > -kInfinity, live) << x << y << z;
+            }
+    // Distances in sub-cells: (0, 0, 1) is next to (1, 0, 1); (4, 2, 0) is
+    // max(2, 1, 1) = 2 from (2, 1, 1).
+    const std::vector<uint8_t> d = SubcellEmptyDistance(g.subcells, v);
+    EXPECT_EQ(d[g.SubIndex(1, 1, 1)], 0);
+    EXPECT_EQ(d[g.SubIndex(0, 0, 1)], 1);
+    EXPECT_EQ(d[g.SubIndex(4, 2, 0)], 2);
+    // A grid without sub-cell ranges (f32 volumes, or built for MIP) gives each sub-cell
+    // its cell's bound: cells (0, 0, 0) and (1, 0, 0) are live, i.e. the sub-cells with
+    // x ≤ 3, y ≤ 1, z ≤ 1.
+    Volume f({20, 12, 10}, VoxelType::F32);
+    f.SetValue(8, 4, 5, 3000.0f);
+    f.ComputeRange();
+    auto cellBounds = [&](const Volume &volume, bool subcells) {
+        const MacrocellGrid gc = BuildMacrocellGrid(volume, subcells);
+        EXPECT_TRUE(gc.subRange.empty());
+        const std::vector<float> vc = ClassifySubcells(gc, CommitTransferFunction(t, volume, 1.0f));
+        for (int z = 0; z < 3; ++z)
+            for (int y = 0; y < 3; ++y)
+                for (int x = 0; x < 5; ++x)
+                    EXPECT_EQ(vc[gc.SubIndex(x, y, z)] > -kInfinity, x <= 3 && y <= 1 && z <= 1)
+                        << x << y << z;
+    };
+    cellBounds(f, true);
+    cellBounds(vol, false);
+}
+
+TEST(MacrocellGrid, RangesAreTheMinAndMaxOfTheirVoxels) {
+    // Random voxels, sizes that cut the last block short on every axis: every sub-cell's
+    // range is the min and max over its voxels [4s, min(4s + 4, n − 1)] per axis, and every
+    // cell's over [8c, min(8c + 8, n − 1)], counted directly.
+    for (VoxelType type : {VoxelType::U8, VoxelType::U16}) {
+        const glm::ivec3 n{23, 18, 10};
+        Volume vol(n, type);
+        uint32_t state = 7u;
+        for (int z = 0; z < n.z; ++z)
+            for (int y = 0; y < n.y; ++y)
+                for (int x = 0; x < n.x; ++x) {
+                    state = state * 1664525u + 1013904223u;
+                    vol.SetValue(x, y, z,
+                                 float((state >> 8) % (type == VoxelType::U8 ? 256 : 65536)));
+                }
+        const MacrocellGrid g = BuildMacrocellGrid(vol);
+        ASSERT_EQ(g.subcells, glm::ivec3(6, 5, 3));
+        auto brute = [&](int B, glm::ivec3 c) {
+            float lo = kInfinity, hi = -kInfinity;
+            for (int z = c.z * B; z <= std::min(c.z * B + B, n.z - 1); ++z)
+                for (int y = c.y * B; y <= std::min(c.y * B + B, n.y - 1); ++y)
+                    for (int x = c.x * B; x <= std::min(c.x * B + B, n.x - 1); ++x)
+                        lo = std::min(lo, vol.Value(x, y, z)),
+                        hi = std::max(hi, vol.Value(x, y, z));
+            return glm::vec2(lo, hi);
+        };
+        for (int z = 0; z < g.subcells.z; ++z)
+            for (int y = 0; y < g.subcells.y; ++y)
+                for (int x = 0; x < g.subcells.x; ++x) {
+                    const SubcellRange r = g.subRange[g.SubIndex(x, y, z)];
+                    ASSERT_EQ(glm::vec2(r.lo, r.hi), brute(4, {x, y, z})) << x << y << z;
+                }
+        for (const MacrocellGrid &gc : {g, BuildMacrocellGrid(vol, false)})
+            for (int z = 0; z < gc.cells.z; ++z)
+                for (int y = 0; y < gc.cells.y; ++y)
+                    for (int x = 0; x < gc.cells.x; ++x)
+                        ASSERT_EQ(gc.range[gc.Index(x, y, z)], brute(8, {x, y, z})) << x << y << z;
+    }
+}
+
+TEST(FastMarch, DvrJumpsTheDeadSubcellsOfALiveCell) {
+    // A 2³ block of bright voxels at (1..2)³ makes cell (0, 0, 0) live but only its
+    // sub-cell (0, 0, 0) (voxels 0–4 per axis). Front view, 2 pixels per voxel, 2 samples
+    // per voxel: the rays whose base voxels have x, y < 4 (9 × 9 of them) sample about
+    // 9 times in that sub-cell; the other 17² − 81 rays through the live cell jump their
+    // dead sub-cells and take none. Without the sub-cells, each of the 289 rays would
+    // take about 17 samples in the cell (~4900). The image is the reference's.
+    Volume vol({32, 32, 32}, VoxelType::U16);
+    for (int z = 1; z <= 2; ++z)
+        for (int y = 1; y <= 2; ++y)
+            for (int x = 1; x <= 2; ++x) vol.SetValue(x, y, z, 3000.0f);
+    vol.ComputeRange();
+    TransferFunction tf;
+    tf.low = 0.1f;
+    MarchSettings ms;
+    ms.interpolation = Interpolation::Linear;
+    Camera cam = OrbitCamera(vol.WorldBounds(), CameraSettings{}, 64, 64);
+    FastMarchStats stats;
+    FastMarchOptions fo;
+    fo.stats = &stats;
+    ChannelImage fast = RenderChannelFast(vol, tf, ms, cam, fo);
+    ms.reference = true;
+    ChannelImage ref = RenderChannel(vol, tf, ms, cam);
+    EXPECT_TRUE(BitIdentical(ref, fast));
+    EXPECT_GT(stats.samplesTaken, 81u * 8u);
+    EXPECT_LT(stats.samplesTaken, 81u * 11u);
+}
+
 TEST(MacrocellGrid, MipBoundCoversTheCurve) {
     // t = clamp(v/m, ε, u)^e. γ3 = 0.5 → e = 2, ε = 0, u = 0.9999; m = 0.5.
     TransferFunctionConstants tf;
