@@ -19,6 +19,7 @@
 #include "bench/plain_march.cpp"   // the sampling limit (Machine/PlainTrilinearMip)
 #include "core/parallel.h"
 #include "raymarch/fast_march.h"
+#include "raymarch/grid_cache.h"
 #include "raymarch/render.h"
 #include "raymarch/simd_sample.h"
 
@@ -127,6 +128,16 @@ void BM_BuildGrid(benchmark::State &state, int threads) {
     SetThreadCount(0);
 }
 
+// What the grid cache (raymarch/grid_cache.h) pays per frame to recognise a volume.
+void BM_VoxelHash(benchmark::State &state, int threads) {
+    const Volume &vol = BenchVolume();
+    SetThreadCount(threads);
+    for (auto _ : state) benchmark::DoNotOptimize(VoxelHash(vol));
+    state.counters["volume_GB_per_s"] = benchmark::Counter(
+        double(state.iterations()) * double(vol.bytes.size()) * 1e-9, benchmark::Counter::kIsRate);
+    SetThreadCount(0);
+}
+
 // The machine's limits, for bench/README.md: a STREAM-like read of 256 MB (sum of u16,
 // the voxel type of the race) and triad over floats, on the given thread count.
 void BM_StreamRead(benchmark::State &state, int threads) {
@@ -226,6 +237,12 @@ int main(int argc, char **argv) {
         benchmark::RegisterBenchmark(
             (std::string("BuildGrid/") + vol + "/threads:" + std::to_string(threads)).c_str(),
             BM_BuildGrid, threads)
+            ->Unit(benchmark::kMillisecond)
+            ->UseRealTime();
+    for (int threads : {1, 2})
+        benchmark::RegisterBenchmark(
+            (std::string("VoxelHash/") + vol + "/threads:" + std::to_string(threads)).c_str(),
+            BM_VoxelHash, threads)
             ->Unit(benchmark::kMillisecond)
             ->UseRealTime();
     for (Engine engine : {Engine::FastSimd, Engine::FastScalar, Engine::Reference})

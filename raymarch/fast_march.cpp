@@ -5,6 +5,7 @@
 #include <mutex>
 
 #include "core/parallel.h"
+#include "raymarch/grid_cache.h"
 #include "raymarch/mip_attribute.h"
 #include "raymarch/packet_march.h"
 #include "raymarch/ray_setup.h"
@@ -405,10 +406,10 @@ ChannelImage RenderChannelFast(const Volume &volume, const TransferFunction &tf,
     // 1. The reference's per-frame constants, the grid and its classification.
     FastContext fc;
     fc.march = CommitMarch(volume, tf, settings, camera);
-    MacrocellGrid ownGrid;
+    std::shared_ptr<const MacrocellGrid> cachedGrid;
     if (!options.grid || options.grid->volumeSize != volume.size) {
-        ownGrid = BuildMacrocellGrid(volume, settings.mode == RenderMode::Dvr);
-        fc.grid = &ownGrid;
+        cachedGrid = CachedMacrocellGrid(volume, settings.mode == RenderMode::Dvr);
+        fc.grid = cachedGrid.get();
     } else {
         fc.grid = options.grid;
     }

@@ -17,6 +17,7 @@
 
 #include "raymarch/depth_group.h"
 #include "raymarch/empty_space.h"
+#include "raymarch/grid_cache.h"
 #include "raymarch/mip_attribute.h"
 #include "raymarch/packet_march.h"
 #include "raymarch/ray_setup.h"
@@ -880,9 +881,10 @@ ChannelImage RenderDepthGroupPacket(const std::vector<MarchContext> &contexts,
     std::vector<float> live;
     glm::ivec3 subcells{0};
     for (int ch = 0; ch < n; ++ch) {
-        const MacrocellGrid grid = BuildMacrocellGrid(*contexts[size_t(ch)].volume);
-        std::vector<float> vMax = ClassifySubcells(grid, contexts[size_t(ch)].tf);
-        subcells = grid.subcells;
+        const std::shared_ptr<const MacrocellGrid> grid =
+            CachedMacrocellGrid(*contexts[size_t(ch)].volume, true);
+        std::vector<float> vMax = ClassifySubcells(*grid, contexts[size_t(ch)].tf);
+        subcells = grid->subcells;
         if (live.empty()) live.assign(vMax.size(), -kInfinity);
         for (size_t i = 0; i < vMax.size(); ++i)
             live[i] = std::max(live[i], vMax[i] == -kInfinity ? -kInfinity : 0.0f);
