@@ -12,6 +12,7 @@
 #include <hwy/highway.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 
@@ -71,6 +72,8 @@ struct LaneState {
     HWY_ALIGN float vBest[kLanes];
     // MIP: the ray's guess (TileQueue): cells whose bound is below it are skipped.
     HWY_ALIGN float guess[kLanes];
+    // MIP: −1 while the brightest sample's t (best) and colour wait (Packet::defer).
+    HWY_ALIGN int32_t deferred[kLanes];
     int pixel[kLanes];  // index in the tile's queue, −1 for an idle lane
     // Mesh surfaces: the ray's hits, the first not yet composited and its t (∞: none).
     const SurfaceHits *hits[kLanes];
@@ -86,6 +89,10 @@ struct Constants {
     VI cellsX, cellsY, lastX, lastY, lastZ;
     VF earlyTermination, tBoundMax;
     VF spacingX, spacingY, spacingZ, stepZ, gradientScale;  // DVR: the gradient's constants
+    // MIP (Packet::defer): v ≥ vSafe puts v/m above ε by the margin and t far above float's
+    // smallest normal; v < vClampHi keeps v/m below u by the margin (the curve's plateau,
+    // where PowF is not monotone).
+    VF vSafe, vClampHi;
 };
 
 // Channel ch's constants (depth groups: ch > 0 from groupMarch/groupView).
@@ -119,6 +126,11 @@ Constants MakeConstants(const PacketFrame &f, int ch) {
     c.spacingX = hn::Set(df, march.spacing.x), c.spacingY = hn::Set(df, march.spacing.y);
     c.spacingZ = hn::Set(df, march.spacing.z), c.stepZ = hn::Set(df, march.gradientStepZ);
     c.gradientScale = hn::Set(df, march.gradientScale);
+    const float m = 4.0f * kPowMonotoneMargin;
+    c.vSafe = hn::Set(
+        df, tf.e > 0.0f ? tf.offset * std::max(tf.tMin * (1.0f + m), std::exp2(-120.0f / tf.e))
+                        : kInfinity);
+    c.vClampHi = hn::Set(df, tf.offset * tf.tMax / (1.0f + m));
     return c;
 }
 
@@ -219,6 +231,14 @@ struct Packet {
     const Constants *cs;  // per channel (depth groups; cs[0] is c)
     LaneState &s;
     const bool counting, linear, wantSurface, monotone, withHits;
+    // MIP: a sample whose v is clearly above the lane's best (by kDeferMargin, unclamped,
+    // t safely positive) is the new maximum whatever PowF rounds, so its curve value and
+    // colour can wait until a sample comes near it or the packet stops (Settle): a ray
+    // climbing a bright blob then evaluates the curve about once instead of per step. The
+    // colour can wait because with α power 1 and no opacity correction it rises with t, so
+    // the per-component maximum is the colour of the maximum.
+    const bool defer;
+    MI deferred;
     const Fetch<T> fetch;
     const VF half, one, inf, margin;
     // The lanes' rays.
@@ -242,6 +262,8 @@ struct Packet {
           monotone(tf.w == 0.0f && tf.boundary == 0.0f && tf.offset > 0.0f && tf.e > 0.0f &&
                    tf.p > 0.0f && tf.k > 0.0f),
           withHits(frame.surfaces != nullptr),
+          defer(!kDvr && monotone && !wantSurface && tf.p == 1.0f && tf.k == 1.0f && tf.colorByT &&
+                tf.e >= 0.1f && tf.e <= 100.0f),
           fetch{static_cast<decltype(Fetch<T>::base)>(frame.view.data),
                 int32_t(frame.view.bytes) - 4},
           half(hn::Set(DF(), 0.5f)),
@@ -265,6 +287,21 @@ struct Packet {
         vBest = hn::Load(df, s.vBest);
         tHit = hn::Load(df, s.tHit);
         guess = hn::Load(df, s.guess);
+        deferred = hn::Ne(hn::Load(di, s.deferred), hn::Zero(di));
+    }
+
+    // MIP, lanes in `m` whose best waits: its curve value and colour, as the reference
+    // computed them when that sample came (t depends on v alone).
+    HWY_NOINLINE void Settle(MI m) {
+        const DF df;
+        const MF mf = hn::RebindMask(df, m);
+        const VF tb = CurveVec(tf, c, vBest, hn::Zero(df));
+        VF r, g, b, a;
+        ColorVec(tf, c, tb, &r, &g, &b, &a);
+        best = hn::IfThenElse(mf, tb, best);
+        c0 = hn::IfThenElse(mf, hn::Max(c0, r), c0), c1 = hn::IfThenElse(mf, hn::Max(c1, g), c1);
+        c2 = hn::IfThenElse(mf, hn::Max(c2, b), c2), c3 = hn::IfThenElse(mf, hn::Max(c3, a), c3);
+        deferred = hn::AndNot(m, deferred);
     }
 
     size_t Running() const { return hn::CountTrue(DI(), running); }
@@ -275,6 +312,8 @@ struct Packet {
         const DI di;
         if (stats)
             stats->steps += steps, stats->laneSteps += laneSteps, stats->samplesTaken += taken;
+        if (defer && !hn::AllFalse(di, deferred)) Settle(deferred);
+        hn::Store(hn::VecFromMask(di, deferred), di, s.deferred);
         hn::Store(hn::IfThenElse(running, j, n), di, s.j);
         hn::Store(c0, df, s.c0), hn::Store(c1, df, s.c1), hn::Store(c2, df, s.c2);
         hn::Store(c3, df, s.c3);
@@ -521,7 +560,26 @@ struct Packet {
         } else if (!hn::AllFalse(di, live)) {
             if (counting) taken += hn::CountTrue(di, live);
             VF v;
-            const MF pass = hn::And(ThresholdVec(tf, c, x, &v), hn::RebindMask(df, live));
+            MF pass = hn::And(ThresholdVec(tf, c, x, &v), hn::RebindMask(df, live));
+            if (defer && !hn::AllFalse(df, pass)) {
+                // Clearly the new maximum: the best's position, its t later.
+                const VF above = hn::Mul(vBest, hn::Set(df, 1.0f + 3.0f * kPowMonotoneMargin));
+                const MF clearly = hn::And(hn::And(pass, hn::Ge(v, above)),
+                                           hn::And(hn::Ge(v, c.vSafe), hn::Lt(v, c.vClampHi)));
+                if (!hn::AllFalse(df, clearly)) {
+                    bestV = hn::IfThenElse(clearly, v, bestV);
+                    vBest = hn::IfThenElse(clearly, v, vBest);
+                    bestT = hn::IfThenElse(clearly, t, bestT);
+                    bx = hn::IfThenElse(clearly, px, bx);
+                    by = hn::IfThenElse(clearly, py, by);
+                    bz = hn::IfThenElse(clearly, pz, bz);
+                    deferred = hn::Or(deferred, hn::RebindMask(di, clearly));
+                    pass = hn::AndNot(clearly, pass);
+                }
+                // The others compare with their best's t: settle it first.
+                const MI near = hn::And(hn::RebindMask(di, pass), deferred);
+                if (!hn::AllFalse(di, near)) Settle(near);
+            }
             if (!hn::AllFalse(df, pass)) {                       // (else every sample was rejected)
                 const VF tt = CurveVec(tf, c, v, hn::Zero(df));  // (MIP: no boundary term)
                 VF r, g, b, a;
@@ -730,6 +788,7 @@ bool StartRay(const PacketFrame &f, const TileQueue &queue,
     // Before any maximum, v ≤ 0 gives t = 0 when ε = 0, which changes nothing.
     s.vBest[l] = ctx.tf.tMin > 0.0f ? -inf : 0.0f;
     s.guess[l] = guess;
+    s.deferred[l] = 0;
     return true;
 }
 
@@ -753,6 +812,7 @@ void Refill(const PacketFrame &f, const TileQueue &queue, const std::vector<Surf
     s.t0[l] = 0.0f, s.dt[l] = 1.0f;
     s.canSkip[l] = 0;
     s.guess[l] = 0.0f;
+    s.deferred[l] = 0;
 }
 
 template <typename T, bool kDvr>

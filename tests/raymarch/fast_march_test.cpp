@@ -307,6 +307,57 @@ TEST(FastMarch, MipGuessesThatFailAreMarchedAgain) {
         }
 }
 
+TEST(FastMarch, MipWaitsForTheCurveOnlyWhereThatIsExact) {
+    // Packet MIP leaves the curve of a clearly brighter sample for later (Packet::defer).
+    // Smooth bright blobs in noise make rays climb for many steps (clear new maxima), and
+    // an offset of 0.5 saturates their cores (v/m clamped at u: a plateau of equal t,
+    // where the first sample must stay the brightest): every curve (γ3 < 1 with u < 1,
+    // γ3 > 1 with ε > 0, inverted, α power ≠ 1, which waits for nothing) must give the
+    // reference's image bit for bit.
+    const glm::ivec3 n{48, 44, 40};
+    Volume vol(n, VoxelType::U16);
+    uint32_t state = 99u;
+    const glm::vec3 centres[3] = {{14, 12, 10}, {33, 30, 25}, {20, 34, 30}};
+    for (int z = 0; z < n.z; ++z)
+        for (int y = 0; y < n.y; ++y)
+            for (int x = 0; x < n.x; ++x) {
+                float value = 0.0f;
+                for (glm::vec3 c : centres) {
+                    const glm::vec3 d = glm::vec3(x, y, z) - c;
+                    value += 4000.0f * std::exp(-glm::dot(d, d) / 40.0f);
+                }
+                state = state * 1664525u + 1013904223u;
+                vol.SetValue(x, y, z, std::min(value + float(state >> 24), 4095.0f));
+            }
+    vol.ComputeRange();
+    struct Curve {
+        float gamma3d, offset;
+        bool invert, transparent;
+    };
+    for (Curve k : {Curve{0.5f, 0.5f, false, false}, Curve{2.0f, 0.5f, false, false},
+                    Curve{0.7f, 1.0f, true, false}, Curve{0.5f, 0.5f, false, true}})
+        for (RenderMode mode : {RenderMode::Mip, RenderMode::Cmip})
+            for (Projection proj : {Projection::Orthographic, Projection::Perspective}) {
+                TransferFunction tf;
+                tf.gamma3d = k.gamma3d, tf.offset = k.offset, tf.invert = k.invert;
+                tf.transparent = k.transparent;
+                MarchSettings ms;
+                ms.mode = mode;
+                ms.interpolation = Interpolation::Linear;
+                CameraSettings cs;
+                cs.angles = {35.0, 25.0, 0.0};
+                cs.projection = proj;
+                const Camera cam = OrbitCamera(vol.WorldBounds(), cs, 72, 64);
+                const ChannelImage fast = RenderChannelFast(vol, tf, ms, cam);
+                ms.reference = true;
+                const ChannelImage ref = RenderChannel(vol, tf, ms, cam);
+                EXPECT_TRUE(BitIdentical(ref, fast))
+                    << "γ3 " << k.gamma3d << " m " << k.offset << " inv " << k.invert << " p2 "
+                    << k.transparent << " " << RenderModeName(mode)
+                    << (proj == Projection::Perspective ? " persp" : " ortho");
+            }
+}
+
 TEST(FastMarch, DepthGroupPacketsTakeShadingBoundaryAndFog) {
     // A depth group whose channels shade (ambient a' < 1 and > 1), extract a boundary and
     // ask for fog runs on the packets (RenderDepthGroupPacket returns an image) and equals
