@@ -134,11 +134,24 @@ struct FluoRenderCompat {
     // n-pixel canvas, s = clamp(1/zoomData, 0.5, 2), and magnified (or reduced) onto the
     // canvas by a GL_LINEAR lookup (render/blend_buffer.h); the shadow's depth pass too.
     bool blendBuffer = false;
-    // The fog ramp in camera depths (MarchSettings::fogEye…fogEnd) and the blend buffer's
-    // s, derived from the above by RenderScene (render/scene_renderer.h); callers leave
-    // them at their defaults.
+    // Draw as FluoRender's interactive draw (VolumeRenderer::draw_volume with imode_ and
+    // adaptive_): the blend buffer `blend_int`, s = clamp(1/zoomData, 0.1, 1), and the
+    // interactive sampling rate irate_ = rate/2 (set_sampling_rate), for the colour and
+    // the shadow's depth pass alike. FluoRender's movie export draws its frames this way
+    // (VMovieView::SetRendering calls VRenderView::RefreshGL(), interactive by default);
+    // io/vrp.h says when a project's reference frames were captured so.
+    bool interactive = false;
+    // The view's clip distances (nearclip, farclip; 0 when not given). The shadow's depth
+    // pass stores window depth over FluoRender's projection: orthographic from −farclip/100
+    // to farclip, perspective from nearclip to farclip, in front of its eye.
+    double nearClip = 0.0, farClip = 0.0;
+    // The fog ramp in camera depths (MarchSettings::fogEye…fogEnd), the blend buffer's
+    // s and the shadow depth pass's near and far planes in camera depths (0, 0: the clip
+    // box's), derived from the above by RenderScene (render/scene_renderer.h); callers
+    // leave them at their defaults.
     float fogEye = 0.0f, fogStart = 0.0f, fogEnd = 0.0f;
     double blendScale = 1.0;
+    float shadowNear = 0.0f, shadowFar = 0.0f;
     bool operator==(const FluoRenderCompat &) const = default;
 };
 

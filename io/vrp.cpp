@@ -452,7 +452,10 @@ Scene ParseProject(const std::string &text, const std::string &name, const std::
     p.Int("", "ver_major", &major, 0, 1000);
     p.Skip("", {"ver_minor", "ticks"});
 
-    // Sections only FluoRender's panels and memory manager read.
+    // Sections only FluoRender's panels and memory manager read, but for "mem swap": a
+    // shadowed view without it was captured from FluoRender's interactive draw (below).
+    bool memSwap = true;
+    p.Bool("memory settings", "mem swap", &memSwap);
     for (const char *s : {"memory settings", "prop_panel", "movie_panel", "track_diag", "ui_layout",
                           "interpolator", "data/annotations"})
         p.SkipTree(s);
@@ -591,6 +594,12 @@ Scene ParseProject(const std::string &text, const std::string &name, const std::
     fc.radius = fv.radius;
     fc.gradientZStep = true;
     fc.blendBuffer = true;
+    // The clip distances the shadow's depth pass measures window depth over; FluoRender
+    // sets them from the radius when the bounds change (InitView: radius/1000, 100·radius).
+    fc.nearClip = fv.radius / 1000.0;
+    fc.farClip = fv.radius * 100.0;
+    p.Number(pr, "nearclip", &fc.nearClip, 1e-12, 1e15);
+    p.Number(pr, "farclip", &fc.farClip, 1e-12, 1e15);
 
     p.Vec3(pr, "backgroundcolor", &scene.background, 0.0, 1.0);
     bool fog = false;
@@ -603,8 +612,8 @@ Scene ParseProject(const std::string &text, const std::string &name, const std::
     p.Vec3(pr, "brightness", &brightness, 0.0, 1e3);
     p.Vec3(pr, "hdr", &hdr, 0.0, 1.0);
     scene.viewTone = ToneParams(glm::vec3(gamma), glm::vec3(brightness), glm::vec3(hdr));
-    p.Skip(pr, {"drawall", "nearclip", "farclip", "drawtype", "peellayers", "draw_camctr",
-                "draw_info", "draw_legend", "translation", "centereyedist", "initdist"});
+    p.Skip(pr, {"drawall", "drawtype", "peellayers", "draw_camctr", "draw_info", "draw_legend",
+                "translation", "centereyedist", "initdist"});
     p.Skip(pr, {"disp_scale_bar",  "disp_scale_bar_text",
                 "sb_length",       "sb_text",
                 "sb_num",          "sb_unit",
@@ -618,6 +627,17 @@ Scene ParseProject(const std::string &text, const std::string &name, const std::
     // Old-style view lists ([views/0/volumes] name0, ...) are superseded by layers.
     p.SkipTree(view + "/volumes");
     p.SkipTree(view + "/meshes");
+
+    // FluoRender's shadowed frames are reproducible only with mem swap = 0, and then only
+    // as its movie export captures them from the second frame on: SetRendering asks for
+    // each frame with VRenderView::RefreshGL(), interactive by default, and a shadowed
+    // frame (5.6 s each on the reference machine) is written before the full-quality
+    // redraw that follows an interactive one. Such a view is drawn as that interactive
+    // draw (FluoRenderCompat::interactive); docs/fluorender-fidelity.md has the evidence.
+    bool shadowed = false;
+    for (const Group &g : scene.layers)
+        for (const Channel &c : g.channels) shadowed |= g.visible && c.visible && c.shadow.enabled;
+    fc.interactive = shadowed && !memSwap;
 
     // 4. One warning for everything ignored.
     std::vector<std::string> ignored = p.Unused();

@@ -24,12 +24,14 @@
 // FluoRender where it departs from the spec: the gradient's z step, the fog's range from
 // FluoRender's eye, and the pinned rotation centre (pin_rot_center = 1, or FluoRender's
 // automatic pin when the displayed zoom exceeds 10), resolved at render time from the
-// data (render/scene_renderer.h). docs/fluorender-fidelity.md gives the evidence.
+// data (render/scene_renderer.h), the blend buffer, the shadow's depth range (nearclip,
+// farclip), and for a view with a shadowed visible volume and [memory settings]
+// mem swap = 0, FluoRender's interactive draw, as its movie export captured such views
+// (FluoRenderCompat::interactive). docs/fluorender-fidelity.md gives the evidence.
 // Keys that only FluoRender's user interface uses (scale bar, brushes, panels, memory
 // settings, ...) are known and skipped silently. Unknown keys, and known features fluoray
 // does not render (meshes, masks, white-shading modes), are collected into one warning.
-// Values FluoRender derives on load (translation, centereyedist, nearclip, farclip) are
-// not used.
+// Values FluoRender derives on load (translation, centereyedist) are not used.
 //
 // Errors (fluoray::Error) name the project file, the line or the section and key: a line
 // that is neither a section nor key=value, a value that does not parse or is out of range,

@@ -23,7 +23,8 @@ MarchContext CommitMarch(const Volume &volume, const TransferFunction &tfIn,
     ctx.settings = settings;
     ctx.camera = camera;
     float rate = tfIn.sampleRate > 0.0f ? tfIn.sampleRate : 1.0f;
-    ctx.stepIndex = 1.0f / rate;
+    const float stepScale = settings.stepScale > 0.0f ? settings.stepScale : 1.0f;
+    ctx.stepIndex = 1.0f / (rate * stepScale);
 
     TransferFunction tf = tfIn;
     float k = 1.0f / rate;  // DVR opacity correction, k = Δ/Δ0

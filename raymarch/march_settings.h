@@ -30,6 +30,10 @@ struct MarchSettings {
     // The gradient's z step is min(1, nz/nx) voxels (FluoRender's min(1/nx, 1/nz) in
     // texture units) instead of the spec's one texel per axis.
     bool fluorenderGradient = false;
+    // Samples per voxel are r·stepScale, the opacity correction keeps k = 1/r: FluoRender's
+    // slices sample a ray FluoRenderSliceDensity (core/fluorender_camera.h) times as densely
+    // as r per voxel, with the exponent 1/r (render/scene_renderer.cpp). 1: the spec.
+    float stepScale = 1.0f;
     // Use the plain reference marcher (integrator.h) instead of the fast one
     // (fast_march.h); both give the same image, the reference only more slowly.
     bool reference = false;

@@ -10,10 +10,13 @@
 
 namespace fluoray {
 
-double FluoRenderBlendScale(double scale, double radius, double spacingY, int height) {
+double FluoRenderBlendScale(double scale, double radius, double spacingY, int height,
+                            bool interactive) {
     if (!(scale > 0.0) || !(radius > 0.0) || !(spacingY > 0.0) || height <= 0) return 1.0;
     double oneToOne = 2.0 * radius / (spacingY * double(height));  // Get121ScaleFactor
-    double s = std::clamp(oneToOne / scale, 0.5, 2.0);             // 1 / zoomData
+    // 1 / zoomData, clamped as draw_volume clamps it for blend_int or blend_hi.
+    double s = interactive ? std::clamp(oneToOne / scale, 0.1, 1.0)
+                           : std::clamp(oneToOne / scale, 0.5, 2.0);
     return std::fabs(s - 1.0) > 0.05 ? s : 1.0;
 }
 

@@ -11,6 +11,12 @@
 // double resolution and averaged 2 × 2. The shadow's depth pass (DrawOLShadows) takes
 // the same path. Magnified 2×, a sharp edge becomes the ramp 1/4, 3/4 seen in FluoRender's
 // images (a smoothing close to [1/4, 1/2, 1/4]).
+//
+// An interactive draw (imode_ && adaptive_: the view is being moved, or FluoRender's
+// movie export asked for the frame through VRenderView::RefreshGL, whose `interactive`
+// defaults to true) uses another buffer, `blend_int`, with s = clamp(1/zoomData, 0.1, 1):
+// the golgi view at scale 1.35 is drawn at 160 × 149 pixels for a 934 × 870 canvas
+// (5.8 canvas pixels per buffer pixel, one voxel each) and magnified the same way.
 #pragma once
 
 #include "core/image.h"
@@ -21,7 +27,9 @@ namespace fluoray {
 // y spacing and the canvas height. The renderer starts at s = 1 and moves only by more
 // than 0.05 (or back to exactly 1), so a computed s within 0.05 of 1 stays 1. Returns 1
 // for degenerate input.
-double FluoRenderBlendScale(double scale, double radius, double spacingY, int height);
+// With `interactive`, the interactive buffer's s = clamp(1/zoomData, 0.1, 1) instead.
+double FluoRenderBlendScale(double scale, double radius, double spacingY, int height,
+                            bool interactive = false);
 
 // The buffer's extent for a canvas extent n: int(n·s + 0.5), at least 1.
 int BlendBufferExtent(int n, double s);

@@ -21,7 +21,9 @@ namespace fluoray {
 
 namespace {
 
-MarchSettings ChannelMarch(const Scene &scene, const Channel &ch) {
+// `volume` and `camera` decide FluoRender's slice spacing (compatibility path only).
+MarchSettings ChannelMarch(const Scene &scene, const Channel &ch, const Volume &volume,
+                           const Camera &camera) {
     MarchSettings ms;
     ms.reference = scene.referenceEngine;
     ms.mode = ch.mode;
@@ -36,6 +38,13 @@ MarchSettings ChannelMarch(const Scene &scene, const Channel &ch) {
         ms.fogStart = scene.fluorender.fogStart;
         ms.fogEnd = scene.fluorender.fogEnd;
         ms.fluorenderGradient = scene.fluorender.gradientZStep;
+        // The interactive draw samples at irate_ = rate/2 (MarchTf): one step per voxel,
+        // where fluoray's samples would sit at one place in every voxel. FluoRender's
+        // view-aligned slices are FluoRenderSliceDensity times denser, with the opacity
+        // exponent still 1/rate (docs/fluorender-fidelity.md: why only this draw).
+        if (scene.fluorender.interactive)
+            ms.stepScale = float(
+                FluoRenderSliceDensity(volume.size, glm::dvec3(volume.spacing), camera.forward));
         // A pixel centre on a clip face (an axis-aligned view framed so that a face
         // projects onto a column of centres, clip_z) is a tie: the spec's box keeps the
         // ray lying in the face, FluoRender's rounding left both such columns unlit. An
@@ -60,6 +69,25 @@ Camera MarchCamera(const Scene &scene, const Camera &view) {
     return c;
 }
 
+// FluoRender compatibility: an interactive draw samples at irate_ = rate/2
+// (VolumeRenderer::set_sampling_rate), its colour and its shadow depth pass alike.
+TransferFunction MarchTf(const Scene &scene, TransferFunction tf) {
+    if (scene.fluorender.enabled && scene.fluorender.interactive) tf.sampleRate *= 0.5f;
+    return tf;
+}
+
+// FluoRender compatibility: the shadow's window depth spans FluoRender's projection, not
+// the clip box (FluoRenderCompat::shadowNear/shadowFar). Set before the blend buffer's
+// lookup, which resamples the surface depth as that window depth.
+ChannelImage WithShadowDepthRange(const Scene &scene, ChannelImage marched) {
+    const FluoRenderCompat &fc = scene.fluorender;
+    if (fc.enabled && fc.shadowFar > fc.shadowNear) {
+        marched.depthNear = fc.shadowNear;
+        marched.depthFar = fc.shadowFar;
+    }
+    return marched;
+}
+
 ChannelImage ToView(ChannelImage marched, const Camera &view) {
     if (marched.image.width == view.width && marched.image.height == view.height) return marched;
     return ResampleChannel(marched, view.width, view.height);
@@ -80,11 +108,11 @@ Image ChannelOverlays(const Scene &scene, const Channel &ch, const Volume &volum
     }
     if (ch.shadingOverlay && ch.mode != RenderMode::Dvr) {
         // The paper's section 4.4: the channel again as white, shaded, normal compositing.
-        TransferFunction white = ch.tf;
+        TransferFunction white = MarchTf(scene, ch.tf);
         white.color = glm::vec3(1.0f);
         white.luminance = 1.0f;
         white.shading = true;
-        MarchSettings ms = ChannelMarch(scene, ch);
+        MarchSettings ms = ChannelMarch(scene, ch, volume, camera);
         ms.mode = RenderMode::Dvr;
         ms.surfaceDepth = false;
         ChannelImage shaded =
@@ -131,10 +159,13 @@ ChannelImage MarchChannel(const Scene &scene, const Volume &vol, const TransferF
                           const MarchSettings &ms, const Camera &view, const EmbreeScene *meshes,
                           bool *meshesShown) {
     const Camera camera = MarchCamera(scene, view);
-    if (!meshes || meshes->Empty()) return ToView(RenderChannel(vol, tf, ms, camera), view);
-    return ToView(
-        RenderChannelWithSurfaces(vol, tf, ms, camera, NextSurfaceLayer(meshes, meshesShown)),
-        view);
+    const TransferFunction marchTf = MarchTf(scene, tf);
+    if (!meshes || meshes->Empty())
+        return ToView(WithShadowDepthRange(scene, RenderChannel(vol, marchTf, ms, camera)), view);
+    return ToView(WithShadowDepthRange(
+                      scene, RenderChannelWithSurfaces(vol, marchTf, ms, camera,
+                                                       NextSurfaceLayer(meshes, meshesShown))),
+                  view);
 }
 
 Image RenderGroup(const Scene &scene, const Group &g, VolumeProvider &volumes, const Camera &camera,
@@ -147,12 +178,15 @@ Image RenderGroup(const Scene &scene, const Group &g, VolumeProvider &volumes, c
 
     if (g.mode == GroupMode::Depth && visible.size() > 1) {
         std::vector<DepthGroupChannel> dg;
-        for (const Channel *c : visible)
-            dg.push_back(
-                {&volumes.Get(c->source, FrameOf(scene, *c)), c->tf, ChannelMarch(scene, *c)});
+        for (const Channel *c : visible) {
+            const Volume &vol = volumes.Get(c->source, FrameOf(scene, *c));
+            dg.push_back({&vol, MarchTf(scene, c->tf), ChannelMarch(scene, *c, vol, camera)});
+        }
         ChannelImage marched = ToView(
-            RenderDepthGroup(dg, MarchCamera(scene, camera),
-                             meshes ? NextSurfaceLayer(meshes, meshesShown) : SurfaceLayer{}),
+            WithShadowDepthRange(
+                scene,
+                RenderDepthGroup(dg, MarchCamera(scene, camera),
+                                 meshes ? NextSurfaceLayer(meshes, meshesShown) : SurfaceLayer{})),
             camera);
         // Group overlays: the first channel's shadow settings stand for the group.
         Channel proxy = *visible[0];
@@ -170,8 +204,8 @@ Image RenderGroup(const Scene &scene, const Group &g, VolumeProvider &volumes, c
     std::vector<Image> images;
     for (const Channel *c : visible) {
         const Volume &vol = volumes.Get(c->source, FrameOf(scene, *c));
-        ChannelImage marched =
-            MarchChannel(scene, vol, c->tf, ChannelMarch(scene, *c), camera, meshes, meshesShown);
+        ChannelImage marched = MarchChannel(scene, vol, c->tf, ChannelMarch(scene, *c, vol, camera),
+                                            camera, meshes, meshesShown);
         images.push_back(ToneMapped(ChannelOverlays(scene, *c, vol, camera, marched), g.tone));
     }
     result = images.back();
@@ -195,9 +229,9 @@ void ApplyFluoRenderView(Scene &scene, VolumeProvider &volumes, Camera *camera) 
     double oneToOne = 2.0 * fc.radius / (vol.spacing.y * double(camera->height));
     if (fc.scaleMode >= 1 && oneToOne > 0.0) shown /= oneToOne;
     if (fc.scaleMode == 2) shown /= vol.spacing.x;
-    fc.blendScale = fc.blendBuffer
-                        ? FluoRenderBlendScale(fc.scale, fc.radius, vol.spacing.y, camera->height)
-                        : 1.0;
+    fc.blendScale = fc.blendBuffer ? FluoRenderBlendScale(fc.scale, fc.radius, vol.spacing.y,
+                                                          camera->height, fc.interactive)
+                                   : 1.0;
     glm::dvec3 eye = fc.eye, pin(0.0);
     // The pick's threshold is 0.8 × the alpha FluoRender reads back at the canvas centre,
     // which was 0 in every reference render: the first voxel with any opacity is taken.
@@ -209,11 +243,19 @@ void ApplyFluoRenderView(Scene &scene, VolumeProvider &volumes, Camera *camera) 
         camera->position += pin - fc.origin;
         eye += pin - fc.origin;
     }
+    float eyeDepth = camera->Depth(glm::vec3(eye));
+    // The shadow's depth pass stores window depth over FluoRender's projection
+    // (HandleProjection: glm::ortho(..., −farclip/100, farclip), or perspective from
+    // nearclip to farclip), measured from its eye; +infinity (no sample) reads 1.
+    if (fc.farClip > 0.0) {
+        bool ortho = camera->projection == Projection::Orthographic;
+        fc.shadowNear = eyeDepth + float(ortho ? -fc.farClip / 100.0 : fc.nearClip);
+        fc.shadowFar = eyeDepth + float(fc.farClip);
+    }
     if (scene.fog <= 0.0f) return;
     Box world = vol.WorldBounds();
     glm::vec3 lo = glm::clamp(glm::min(first->clip.lo, first->clip.hi), 0.0f, 1.0f);
     glm::vec3 hi = glm::clamp(glm::max(first->clip.lo, first->clip.hi), 0.0f, 1.0f);
-    float eyeDepth = camera->Depth(glm::vec3(eye));
     float dMin = kInfinity, dMax = -kInfinity;
     for (int c = 0; c < 8; ++c) {
         glm::vec3 f((c & 1) ? hi.x : lo.x, (c & 2) ? hi.y : lo.y, (c & 4) ? hi.z : lo.z);

@@ -327,3 +327,26 @@ TEST(Vrp, LayerNamingAnUnknownVolumeIsAnError) {
             << e.what();
     }
 }
+
+TEST(Vrp, ShadowWithoutMemSwapIsDrawnAsFluoRendersInteractiveDraw) {
+    // A visible shadowed volume and [memory settings] mem swap = 0: the view is drawn as
+    // the interactive draw FluoRender's movie export captured (core/scene.h).
+    const std::string noSwap = "[memory\\ settings]\nmem\\ swap=0\n";
+    auto parse = [&](const std::string &props, const std::string &extra) {
+        std::vector<std::string> w;
+        return ParseProject(MiniProject("v.tif", props, extra), "p.vrp", "", &w, false).fluorender;
+    };
+    EXPECT_TRUE(parse("shadow=1\n", noSwap).interactive);
+    EXPECT_FALSE(parse("shadow=1\n", "[memory\\ settings]\nmem\\ swap=1\n").interactive);
+    EXPECT_FALSE(parse("shadow=1\n", "").interactive);  // FluoRender's default swaps
+    EXPECT_FALSE(parse("shadow=0\n", noSwap).interactive);
+    EXPECT_FALSE(parse("shadow=1\ndisplay=0\n", noSwap).interactive);  // hidden
+    // The shadow's depth range: farclip and nearclip as saved, else FluoRender's defaults
+    // from the radius (10 here): radius/1000 and 100·radius.
+    FluoRenderCompat fc = parse("", "");
+    EXPECT_DOUBLE_EQ(fc.nearClip, 0.01);
+    EXPECT_DOUBLE_EQ(fc.farClip, 1000.0);
+    fc = parse("", "nearclip=0.5\nfarclip=123\n");
+    EXPECT_DOUBLE_EQ(fc.nearClip, 0.5);
+    EXPECT_DOUBLE_EQ(fc.farClip, 123.0);
+}

@@ -69,7 +69,7 @@ const Floor kFloors[] = {
     {"dvr_default", 0.997, 0.019},    {"dvr_default_z4", 0.997, 0.019},
     {"dvr_tf_a_z4", 0.996, 0.026},    {"mip_default_z4", 0.997, 0.027},
     {"dvr_shading_z4", 0.997, 0.028}, {"tone_equalize_vol_z4", 0.995, 0.086},
-    {"dna_composite", 0.996, 0.030},  {"shadow_noswap", 0.988, 0.318},
+    {"dna_composite", 0.996, 0.030},  {"shadow_noswap", 0.997, 0.040},
     {"dvr_rot_y_045", 0.997, 0.019},  {"time_t10", 0.992, 0.046},
     {"clip_z", 0.997, 0.020},         {"fog", 0.997, 0.037},
 };

@@ -93,6 +93,29 @@ TEST(FluoRenderCompat, GradientStepsMinOfOneAndNzOverNxInZ) {
     EXPECT_EQ(CommitMarch(deep, tf, ms, AlongZ()).gradientStepZ, 1.0f);
 }
 
+TEST(FluoRenderCompat, StepScaleSamplesDenserWithTheSameOpacityExponent) {
+    // Eight uniform voxels along the ray, r = 1: eight samples of opacity a each, so the
+    // transmittance is (1 − a)^8. FluoRender's denser slices (stepScale 2) keep the
+    // exponent 1/r, so sixteen samples of the same a: the transmittance squares.
+    Volume vol({1, 1, 8}, VoxelType::U8);
+    for (int z = 0; z < 8; ++z) vol.SetValue(0, 0, z, 100.0f);
+    TransferFunction tf;
+    tf.sampleRate = 1.0f;
+    tf.alpha = 0.05f;
+    MarchSettings ms;
+    MarchContext one = CommitMarch(vol, tf, ms, AlongZ());
+    ms.stepScale = 2.0f;
+    MarchContext two = CommitMarch(vol, tf, ms, AlongZ());
+    EXPECT_FLOAT_EQ(one.stepIndex, 1.0f);
+    EXPECT_FLOAT_EQ(two.stepIndex, 0.5f);
+    EXPECT_EQ(two.tf.k, one.tf.k);  // the opacity correction is r's, not the step's
+    const double t1 = 1.0 - IntegrateRay(CentreRay(), one).rgba.a;
+    const double t2 = 1.0 - IntegrateRay(CentreRay(), two).rgba.a;
+    ASSERT_GT(t1, 0.1);
+    ASSERT_LT(t1, 0.99);
+    EXPECT_NEAR(t2, t1 * t1, 1e-5);
+}
+
 TEST(FluoRenderCompat, BlendBufferScaleFollowsTheOneToOneZoom) {
     // The shadow_noswap view: radius 35.3092, y spacing 0.351435, 870 rows, scale 1.35.
     // One voxel per pixel at 2·35.3092/(0.351435·870) = 0.23097; 1/zoomData = 0.1711,
@@ -108,6 +131,15 @@ TEST(FluoRenderCompat, BlendBufferScaleFollowsTheOneToOneZoom) {
     EXPECT_EQ(FluoRenderBlendScale(1.0 / 1.04, 50.0, 1.0, 100), 1.0);
     EXPECT_EQ(FluoRenderBlendScale(1.0 / 0.96, 50.0, 1.0, 100), 1.0);
     EXPECT_EQ(FluoRenderBlendScale(1.0, 0.0, 1.0, 100), 1.0);  // degenerate
+    // The interactive draw's blend_int: clamp(1/zoomData, 0.1, 1). The same view is drawn
+    // at 0.17108: 160 × 149 for the 934 × 870 canvas, 5.84 pixels (one voxel) per texel.
+    const double s121 = 2.0 * 35.3092 / (0.351435 * 870.0);
+    EXPECT_NEAR(FluoRenderBlendScale(1.35, 35.3092, 0.351435, 870, true), s121 / 1.35, 1e-12);
+    EXPECT_EQ(BlendBufferExtent(934, s121 / 1.35), 160);
+    EXPECT_EQ(BlendBufferExtent(870, s121 / 1.35), 149);
+    EXPECT_EQ(FluoRenderBlendScale(20.0, 50.0, 1.0, 100, true), 0.1);  // 0.05, clamped
+    EXPECT_EQ(FluoRenderBlendScale(0.5, 50.0, 1.0, 100, true), 1.0);   // 2, clamped to 1
+    EXPECT_NEAR(FluoRenderBlendScale(2.0, 50.0, 1.0, 100, true), 0.5, 1e-12);
     // int(n·s + 0.5)
     EXPECT_EQ(BlendBufferExtent(934, 0.5), 467);
     EXPECT_EQ(BlendBufferExtent(935, 0.5), 468);
