@@ -290,6 +290,17 @@ struct Packet {
         deferred = hn::Ne(hn::Load(di, s.deferred), hn::Zero(di));
     }
 
+    // MIP: the sample (v, t, p) becomes the brightest of the lanes in `m` (best, its t,
+    // is the caller's).
+    FLUORAY_PACKET_INLINE void TakeBest(MF m, VF v, VF t, VF px, VF py, VF pz) {
+        bestV = hn::IfThenElse(m, v, bestV);
+        vBest = hn::IfThenElse(m, v, vBest);
+        bestT = hn::IfThenElse(m, t, bestT);
+        bx = hn::IfThenElse(m, px, bx);
+        by = hn::IfThenElse(m, py, by);
+        bz = hn::IfThenElse(m, pz, bz);
+    }
+
     // MIP, lanes in `m` whose best waits: its curve value and colour, as the reference
     // computed them when that sample came (t depends on v alone).
     HWY_NOINLINE void Settle(MI m) {
@@ -567,12 +578,7 @@ struct Packet {
                 const MF clearly = hn::And(hn::And(pass, hn::Ge(v, above)),
                                            hn::And(hn::Ge(v, c.vSafe), hn::Lt(v, c.vClampHi)));
                 if (!hn::AllFalse(df, clearly)) {
-                    bestV = hn::IfThenElse(clearly, v, bestV);
-                    vBest = hn::IfThenElse(clearly, v, vBest);
-                    bestT = hn::IfThenElse(clearly, t, bestT);
-                    bx = hn::IfThenElse(clearly, px, bx);
-                    by = hn::IfThenElse(clearly, py, by);
-                    bz = hn::IfThenElse(clearly, pz, bz);
+                    TakeBest(clearly, v, t, px, py, pz);
                     deferred = hn::Or(deferred, hn::RebindMask(di, clearly));
                     pass = hn::AndNot(clearly, pass);
                 }
@@ -599,12 +605,7 @@ struct Packet {
                 // The brightest sample (first one on ties) carries depth and the attribute.
                 const MF better = hn::And(pass, hn::Gt(tt, best));
                 best = hn::IfThenElse(better, tt, best);
-                bestV = hn::IfThenElse(better, v, bestV);
-                vBest = hn::IfThenElse(better, v, vBest);
-                bestT = hn::IfThenElse(better, t, bestT);
-                bx = hn::IfThenElse(better, px, bx);
-                by = hn::IfThenElse(better, py, by);
-                bz = hn::IfThenElse(better, pz, bz);
+                TakeBest(better, v, t, px, py, pz);
                 // No later sample can beat the bound of the whole volume.
                 const MF done =
                     hn::And(hn::And(hn::Gt(best, hn::Zero(df)), hn::Ge(best, c.tBoundMax)),

@@ -271,6 +271,33 @@ TEST(FastMarch, SkipsAreExactOnASparseVolume) {
         }
 }
 
+namespace {
+
+// A MIP-mode frame of `vol` by the fast marcher equals the reference's bit for bit; the
+// fast marcher's counts.
+FastMarchStats ExpectMipAsReference(const Volume &vol, const TransferFunction &tf, RenderMode mode,
+                                    Projection proj, ViewAngles angles, int w, int h,
+                                    const std::string &what) {
+    MarchSettings ms;
+    ms.mode = mode;
+    ms.interpolation = Interpolation::Linear;
+    CameraSettings cs;
+    cs.angles = angles;
+    cs.projection = proj;
+    const Camera cam = OrbitCamera(vol.WorldBounds(), cs, w, h);
+    FastMarchStats stats;
+    FastMarchOptions fo;
+    fo.stats = &stats;
+    const ChannelImage fast = RenderChannelFast(vol, tf, ms, cam, fo);
+    ms.reference = true;
+    const ChannelImage ref = RenderChannel(vol, tf, ms, cam);
+    EXPECT_TRUE(BitIdentical(ref, fast)) << what << " " << RenderModeName(mode)
+                                         << (proj == Projection::Perspective ? " persp" : " ortho");
+    return stats;
+}
+
+}  // namespace
+
 TEST(FastMarch, MipGuessesThatFailAreMarchedAgain) {
     // Packet MIP starts most rays with a guess from their finished neighbours and skips
     // cells below it; a ray whose maximum stays below its guess is marched again. Sparse
@@ -284,26 +311,11 @@ TEST(FastMarch, MipGuessesThatFailAreMarchedAgain) {
             for (int x = 0; x < 40; ++x)
                 vol.SetValue(x, y, z, next() % 100 < 3 ? 4000.0f : float(next() % 200));
     vol.ComputeRange();
-    TransferFunction tf;
     for (RenderMode mode : {RenderMode::Mip, RenderMode::Cmip})
         for (Projection proj : {Projection::Orthographic, Projection::Perspective}) {
-            MarchSettings ms;
-            ms.mode = mode;
-            ms.interpolation = Interpolation::Linear;
-            CameraSettings cs;
-            cs.angles = {30.0, 20.0, 0.0};
-            cs.projection = proj;
-            Camera cam = OrbitCamera(vol.WorldBounds(), cs, 64, 64);
-            FastMarchStats stats;
-            FastMarchOptions fo;
-            fo.stats = &stats;
-            ChannelImage fast = RenderChannelFast(vol, tf, ms, cam, fo);
-            ms.reference = true;
-            ChannelImage ref = RenderChannel(vol, tf, ms, cam);
-            const std::string what = std::string(RenderModeName(mode)) +
-                                     (proj == Projection::Perspective ? " persp" : " ortho");
-            EXPECT_TRUE(BitIdentical(ref, fast)) << what;
-            EXPECT_GT(stats.retries, 0u) << what;  // the failing guesses were exercised
+            const FastMarchStats stats = ExpectMipAsReference(vol, TransferFunction{}, mode, proj,
+                                                              {30.0, 20.0, 0.0}, 64, 64, "");
+            EXPECT_GT(stats.retries, 0u);  // the failing guesses were exercised
         }
 }
 
@@ -341,20 +353,10 @@ TEST(FastMarch, MipWaitsForTheCurveOnlyWhereThatIsExact) {
                 TransferFunction tf;
                 tf.gamma3d = k.gamma3d, tf.offset = k.offset, tf.invert = k.invert;
                 tf.transparent = k.transparent;
-                MarchSettings ms;
-                ms.mode = mode;
-                ms.interpolation = Interpolation::Linear;
-                CameraSettings cs;
-                cs.angles = {35.0, 25.0, 0.0};
-                cs.projection = proj;
-                const Camera cam = OrbitCamera(vol.WorldBounds(), cs, 72, 64);
-                const ChannelImage fast = RenderChannelFast(vol, tf, ms, cam);
-                ms.reference = true;
-                const ChannelImage ref = RenderChannel(vol, tf, ms, cam);
-                EXPECT_TRUE(BitIdentical(ref, fast))
-                    << "γ3 " << k.gamma3d << " m " << k.offset << " inv " << k.invert << " p2 "
-                    << k.transparent << " " << RenderModeName(mode)
-                    << (proj == Projection::Perspective ? " persp" : " ortho");
+                ExpectMipAsReference(
+                    vol, tf, mode, proj, {35.0, 25.0, 0.0}, 72, 64,
+                    "γ3 " + std::to_string(k.gamma3d) + " m " + std::to_string(k.offset) + " inv " +
+                        std::to_string(k.invert) + " p2 " + std::to_string(k.transparent));
             }
 }
 
