@@ -10,7 +10,7 @@
 
 #include "core/error.h"
 #include "core/math.h"
-#include "core/pow.h"
+#include "raymarch/pow_simd.h"
 
 namespace fluoray {
 
@@ -89,12 +89,49 @@ void CollectFilter(const RTCFilterFunctionNArguments *args) {
     }
 }
 
-// Shading of one hit (core/mesh.h): two-sided headlight, premultiplied.
-SurfaceHit ShadeHit(const GeometryData &g, const MeshCrossing &raw, glm::vec3 dir,
-                    bool occludeOnly) {
-    SurfaceHit h;
-    h.t = raw.t;
-    h.geometry = raw.geometry & 0x7fffffffu;
+// Shading (core/mesh.h) in two halves, so that the specular powers λ^shininess of many
+// hits (a tile's, a packet's) are evaluated by one SIMD call (pow_simd.h: bit for bit the
+// scalar PowF, so the colour does not depend on how hits were batched). ShadeHit makes a
+// hit's normal and λ and leaves it pending; Finish computes the powers and colours.
+struct PendingShading {
+    std::vector<SurfaceHit *> hits;  // each with Kd and alpha in rgba until Finish
+    std::vector<float> lambda, power;
+
+    void Clear() { hits.clear(), lambda.clear(); }
+
+    // Every pending hit's colour: max(λ·Kd + Ks·λ^shininess, Ka), premultiplied by alpha.
+    void Finish(const EmbreeScene::Impl &impl) {
+        const size_t n = hits.size();
+        power.resize(n);
+        // Runs of hits with the same shininess share one call (usually all of them).
+        for (size_t i = 0; i < n;) {
+            const float e = impl.geometries[hits[i]->geometry].shininess;
+            size_t j = i + 1;
+            while (j < n && impl.geometries[hits[j]->geometry].shininess == e) ++j;
+            PowFArray(&lambda[i], e, &power[i], j - i);
+            i = j;
+        }
+        for (size_t i = 0; i < n; ++i) {
+            SurfaceHit &h = *hits[i];
+            const GeometryData &g = impl.geometries[h.geometry];
+            const glm::vec4 kd = h.rgba;
+            const float spec = g.specular * power[i];
+            glm::vec3 rgb;
+            for (int c = 0; c < 3; ++c)
+                rgb[c] = std::max(lambda[i] * kd[c] + spec, g.ambient * kd[c]);
+            const float a = kd.a;
+            h.rgba = glm::vec4(rgb * a, a);
+        }
+        Clear();
+    }
+};
+
+// The first half of one hit's shading: the two-sided headlight's normal and λ = |n·d|,
+// into h, pending in `pending` (occludeOnly: no colour, so nothing is left pending).
+void ShadeHit(const GeometryData &g, const MeshCrossing &raw, glm::vec3 dir, bool occludeOnly,
+              SurfaceHit *h, PendingShading *pending) {
+    h->t = raw.t;
+    h->geometry = raw.geometry & 0x7fffffffu;
     // The raster leaves the geometric normal to be made here, where it is needed.
     auto geometric = [&] {
         if (raw.ng != glm::vec3(0.0f)) return raw.ng;
@@ -116,32 +153,33 @@ SurfaceHit ShadeHit(const GeometryData &g, const MeshCrossing &raw, glm::vec3 di
     n = len > 0.0f ? n / len : -dir;
     float cosine = glm::dot(n, dir);
     if (cosine > 0.0f) n = -n;  // turned towards the eye
-    float lambda = std::fabs(cosine);
-    glm::vec4 kd = g.triangleColor.empty() ? g.color : g.triangleColor[raw.primitive];
-    float spec = g.specular * PowF(lambda, g.shininess);
-    glm::vec3 rgb;
-    for (int c = 0; c < 3; ++c) rgb[c] = std::max(lambda * kd[c] + spec, g.ambient * kd[c]);
-    float a = kd.a;
-    h.normal = n;
-    h.rgba = occludeOnly ? glm::vec4(0.0f, 0.0f, 0.0f, a) : glm::vec4(rgb * a, a);
-    return h;
+    h->normal = n;
+    const glm::vec4 kd = g.triangleColor.empty() ? g.color : g.triangleColor[raw.primitive];
+    if (occludeOnly) {
+        h->rgba = glm::vec4(0.0f, 0.0f, 0.0f, kd.a);
+        return;
+    }
+    h->rgba = kd;
+    pending->hits.push_back(h);
+    pending->lambda.push_back(std::fabs(cosine));
 }
 
-// Sorts, merges the twins of shared edges, then shades what is left (shading a twin
-// that the merge drops would be wasted) and fills depths.
+// Sorts the n crossings h (in place), merges the twins of shared edges, then shades what
+// is left (shading a twin that the merge drops would be wasted; the colours are made by
+// pending->Finish) and fills depths.
 void FinishHits(const EmbreeScene::Impl &impl, const Ray &ray, const Camera &camera,
-                bool occludeOnly, std::vector<MeshCrossing> *raw, SurfaceHits *hits) {
-    std::vector<MeshCrossing> &h = *raw;
+                bool occludeOnly, MeshCrossing *h, size_t n, SurfaceHits *hits,
+                PendingShading *pending) {
     // Stable insertion sort: lists are short and Embree finds them nearly in order
     // (std::stable_sort would allocate a buffer per ray).
-    for (size_t i = 1; i < h.size(); ++i) {
+    for (size_t i = 1; i < n; ++i) {
         MeshCrossing x = h[i];
         size_t k = i;
         for (; k > 0 && x.t < h[k - 1].t; --k) h[k] = h[k - 1];
         h[k] = x;
     }
     size_t out = 0;
-    for (size_t i = 0; i < h.size(); ++i) {
+    for (size_t i = 0; i < n; ++i) {
         bool twin = false;
         for (size_t k = out; k-- > 0;) {
             if (h[i].t - h[k].t > 1e-5f * std::max(1.0f, std::fabs(h[i].t))) break;
@@ -149,13 +187,13 @@ void FinishHits(const EmbreeScene::Impl &impl, const Ray &ray, const Camera &cam
         }
         if (!twin) h[out++] = h[i];
     }
-    h.resize(out);
     const float depth0 = camera.Depth(ray.o);
     const float depthPerT = float(glm::dot(glm::dvec3(ray.d), camera.forward));
     hits->hits.resize(out);
     for (size_t i = 0; i < out; ++i) {
         SurfaceHit &s = hits->hits[i];
-        s = ShadeHit(impl.geometries[h[i].geometry & 0x7fffffffu], h[i], ray.d, occludeOnly);
+        ShadeHit(impl.geometries[h[i].geometry & 0x7fffffffu], h[i], ray.d, occludeOnly, &s,
+                 pending);
         s.depth = depth0 + s.t * depthPerT;
     }
 }
@@ -284,7 +322,9 @@ void EmbreeScene::Trace(const Ray &ray, const Camera &camera, bool occludeOnly,
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(impl_->scene, &ctx.base, &rh);
-    FinishHits(*impl_, ray, camera, occludeOnly, &raw, hits);
+    thread_local PendingShading pending;
+    FinishHits(*impl_, ray, camera, occludeOnly, raw.data(), raw.size(), hits, &pending);
+    pending.Finish(*impl_);
 }
 
 void EmbreeScene::Trace16(const Ray *rays, int count, const Camera &camera, bool occludeOnly,
@@ -315,8 +355,11 @@ void EmbreeScene::Trace16(const Ray *rays, int count, const Camera &camera, bool
         rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
     }
     rtcIntersect16(valid, impl_->scene, &ctx.base, &rh);
+    thread_local PendingShading pending;
     for (int i = 0; i < count; ++i)
-        FinishHits(*impl_, rays[i], camera, occludeOnly, &raw[i], &hits[i]);
+        FinishHits(*impl_, rays[i], camera, occludeOnly, raw[i].data(), raw[i].size(), &hits[i],
+                   &pending);
+    pending.Finish(*impl_);
 }
 
 std::unique_ptr<PrimaryRaster> EmbreeScene::Rasterize(const Camera &camera) const {
@@ -332,19 +375,21 @@ std::unique_ptr<PrimaryRaster> EmbreeScene::Rasterize(const Camera &camera) cons
 
 void EmbreeScene::FinishTile(const PrimaryRaster &raster, const Camera &camera, ROI tile,
                              bool occludeOnly, std::vector<SurfaceHits> *hits) const {
-    const int w = tile.Width(), h = tile.Height();
-    thread_local std::vector<std::vector<MeshCrossing>> crossings;
-    if (crossings.size() < size_t(w) * size_t(h)) crossings.resize(size_t(w) * size_t(h));
-    raster.Crossings(tile, crossings.data());
+    const int w = tile.Width();
+    thread_local TileCrossings crossings;
+    thread_local PendingShading pending;
+    raster.Crossings(tile, &crossings);
     for (int y = tile.y0; y < tile.y1; ++y)
         for (int x = tile.x0; x < tile.x1; ++x) {
             const size_t i = size_t(y - tile.y0) * w + size_t(x - tile.x0);
             SurfaceHits &out = (*hits)[i];
             out.Clear();
-            if (crossings[i].empty()) continue;
+            const size_t n = crossings.Count(i);
+            if (n == 0) continue;
             FinishHits(*impl_, camera.GenerateRay(x + 0.5, y + 0.5), camera, occludeOnly,
-                       &crossings[i], &out);
+                       crossings.At(i), n, &out, &pending);
         }
+    pending.Finish(*impl_);
 }
 
 void TraceTile(const SurfaceLayer &layer, const Camera &camera, ROI tile,

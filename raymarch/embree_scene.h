@@ -8,12 +8,14 @@
 // sorted by t. No tnear stepping, hence no self-intersection epsilon and no fixed peel
 // count: any number of transparent layers is exact. A ray through an edge shared by two
 // triangles of one mesh is reported by both (watertight); such twins (same mesh, same
-// side, |Δt| ≤ 1e-5·max(1, t)) are merged into one hit. Hits are shaded after the merge.
+// side, |Δt| ≤ 1e-5·max(1, t)) are merged into one hit. Hits are shaded after the merge,
+// the specular powers of a tile's (or a packet's) hits in one SIMD batch (pow_simd.h, bit
+// for bit the scalar PowF, so a hit's colour does not depend on its batch).
 //
 // The pixel rays of an orthographic frame need no tracing: Rasterize gives the frame's
 // PrimaryRaster (primary_raster.h), and TraceTile reads a tile's crossings from it when
 // the SurfaceLayer carries one for its camera — the same hits (the same surfaces in the
-// same order, t to float rounding), merged and shaded the same way, 1.8× cheaper for
+// same order, t to float rounding), merged and shaded the same way, about 2× cheaper for
 // the benchmark's million triangles (docs/meshes.md).
 //
 // Shading (core/mesh.h): the two-sided headlight rgb = max(λ·Kd + Ks·λ^shininess, Ka),

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <memory>
 
 #include "core/parallel.h"
 
@@ -14,6 +15,8 @@ constexpr int kFractionBits = 16;
 constexpr int64_t kOne = int64_t(1) << kFractionBits;  // one pixel
 constexpr int64_t kHalf = kOne / 2;                    // pixel centres at i·kOne + kHalf
 constexpr int kBinSize = 16;                           // pixels, the tile size of a frame
+// How many triangles ahead Crossings prefetches a bin's vertex indices and vertices.
+constexpr uint32_t kPrefetchIndices = 16, kPrefetchVertices = 8;
 // Within ±2^29 (8192 pixels) the edge functions fit int64; beyond, __int128 does; past
 // 2^40 pixels the raster declines the view.
 constexpr int64_t kInt64Range = int64_t(1) << 29;
@@ -42,8 +45,10 @@ PrimaryRaster::PrimaryRaster(const std::vector<RasterMesh> &meshes, const Camera
     bool inRange = true;
     for (size_t m = 0; m < meshes_.size(); ++m) {
         const RasterMesh &mesh = meshes_[m];
-        std::vector<Vertex> &out = vertices_[m];
-        out.resize(mesh.vertexCount);
+        // (Not zeroed first: every entry is written, and a view with any vertex out of
+        // range reads none.)
+        vertices_[m] = std::make_unique_for_overwrite<Vertex[]>(mesh.vertexCount);
+        Vertex *out = vertices_[m].get();
         const int64_t chunk = 1 << 16;
         const int64_t chunks = (int64_t(mesh.vertexCount) + chunk - 1) / chunk;
         std::vector<char> ok(size_t(chunks), 1), small(size_t(chunks), 1);
@@ -80,11 +85,11 @@ PrimaryRaster::PrimaryRaster(const std::vector<RasterMesh> &meshes, const Camera
     struct BinRange {
         int32_t x0, x1, y0, y1;  // inclusive; x0 > x1: no pixel centre
     };
-    std::vector<std::vector<BinRange>> ranges(meshes_.size());
+    std::vector<std::unique_ptr<BinRange[]>> ranges(meshes_.size());  // every entry written
     for (size_t m = 0; m < meshes_.size(); ++m) {
         const RasterMesh &mesh = meshes_[m];
-        const Vertex *v = vertices_[m].data();
-        ranges[m].resize(mesh.triangleCount);
+        const Vertex *v = vertices_[m].get();
+        ranges[m] = std::make_unique_for_overwrite<BinRange[]>(mesh.triangleCount);
         const int64_t chunk = 1 << 16;
         ParallelFor((int64_t(mesh.triangleCount) + chunk - 1) / chunk, [&](int64_t c) {
             const size_t end = std::min(mesh.triangleCount, size_t((c + 1) * chunk));
@@ -147,7 +152,7 @@ PrimaryRaster::PrimaryRaster(const std::vector<RasterMesh> &meshes, const Camera
         }
     }
     binStart_[bins] = place;
-    binTriangles_.resize(place);
+    binTriangles_ = std::make_unique_for_overwrite<Triangle[]>(place);  // every entry written
     ParallelFor(slices, [&](int64_t k) {
         uint32_t *next = &counts[size_t(k) * bins];
         forSlice(k, [&](size_t bin, Triangle t) { binTriangles_[next[bin]++] = t; });
@@ -161,10 +166,14 @@ bool PrimaryRaster::Matches(const Camera &c) const {
            c.forward == r.forward && c.halfHeight == r.halfHeight;
 }
 
-void PrimaryRaster::Crossings(ROI tile, std::vector<MeshCrossing> *out) const {
-    const int w = tile.Width();
-    for (int i = 0; i < w * tile.Height(); ++i) out[i].clear();
+void PrimaryRaster::Crossings(ROI tile, TileCrossings *out) const {
+    const size_t pixels = size_t(tile.Width()) * size_t(tile.Height());
+    out->fragments.clear();
+    out->fragmentPixels.clear();
+    out->start.assign(pixels + 1, 0);
+    out->crossings.clear();
     if (!valid_) return;
+    // 1. Every fragment of the tile's bins, in raster order.
     for (int by = tile.y0 / kBinSize; by * kBinSize < tile.y1; ++by)
         for (int bx = tile.x0 / kBinSize; bx * kBinSize < tile.x1; ++bx) {
             // The pixels of this bin that lie in the tile.
@@ -172,7 +181,23 @@ void PrimaryRaster::Crossings(ROI tile, std::vector<MeshCrossing> *out) const {
                 std::max(tile.x0, bx * kBinSize), std::min(tile.x1, (bx + 1) * kBinSize),
                 std::max(tile.y0, by * kBinSize), std::min(tile.y1, (by + 1) * kBinSize)};
             const size_t b = size_t(by) * binsX_ + bx;
-            for (uint32_t k = binStart_[b]; k < binStart_[b + 1]; ++k) {
+            const uint32_t k0 = binStart_[b], k1 = binStart_[b + 1];
+            for (uint32_t k = k0; k < k1; ++k) {
+                // The raster waits on memory (a bin's triangles and vertices are scattered
+                // over the meshes' arrays): fetch the vertices a few triangles ahead, and
+                // the triangles' indices further ahead.
+                if (k + kPrefetchIndices < k1) {
+                    const Triangle &ahead = binTriangles_[k + kPrefetchIndices];
+                    __builtin_prefetch(&meshes_[ahead.mesh].triangles[ahead.primitive]);
+                }
+                if (k + kPrefetchVertices < k1) {
+                    const Triangle &ahead = binTriangles_[k + kPrefetchVertices];
+                    const glm::uvec3 idx = meshes_[ahead.mesh].triangles[ahead.primitive];
+                    const Vertex *v = vertices_[ahead.mesh].get();
+                    __builtin_prefetch(&v[idx.x]);
+                    __builtin_prefetch(&v[idx.y]);
+                    __builtin_prefetch(&v[idx.z]);
+                }
                 const Triangle &tri = binTriangles_[k];
                 if (small_)
                     RasterizeTriangle<int64_t>(tri, region, tile, out);
@@ -180,14 +205,26 @@ void PrimaryRaster::Crossings(ROI tile, std::vector<MeshCrossing> *out) const {
                     RasterizeTriangle<__int128>(tri, region, tile, out);
             }
         }
+    // 2. Grouped by pixel: counts, their prefix sums, then each fragment to its pixel's
+    // next place (in raster order, so each pixel's crossings keep it).
+    const size_t n = out->fragments.size();
+    uint32_t *start = out->start.data();
+    for (size_t f = 0; f < n; ++f) ++start[out->fragmentPixels[f] + 1];
+    for (size_t i = 0; i < pixels; ++i) start[i + 1] += start[i];
+    out->crossings.resize(n);
+    // start[i] serves as pixel i's next place, then is moved back to pixel i's first.
+    for (size_t f = 0; f < n; ++f)
+        out->crossings[start[out->fragmentPixels[f]]++] = out->fragments[f];
+    for (size_t i = pixels; i > 0; --i) start[i] = start[i - 1];
+    start[0] = 0;
 }
 
 template <typename Int>
 void PrimaryRaster::RasterizeTriangle(const Triangle &tri, ROI region, ROI tile,
-                                      std::vector<MeshCrossing> *out) const {
+                                      TileCrossings *out) const {
     const RasterMesh &mesh = meshes_[tri.mesh];
     const glm::uvec3 idx = mesh.triangles[tri.primitive];
-    const Vertex *v = vertices_[tri.mesh].data();
+    const Vertex *v = vertices_[tri.mesh].get();
     // Corner k of the oriented triangle is vertex slot[k] of the mesh triangle; the
     // orientation makes every edge function positive inside.
     int slot[3] = {0, 1, 2};
@@ -242,9 +279,11 @@ void PrimaryRaster::RasterizeTriangle(const Triangle &tri, ROI region, ROI tile,
                 if (t >= 0.0) {
                     double weight[3];
                     for (int k = 0; k < 3; ++k) weight[slot[k]] = l[k];
-                    out[size_t(y - tile.y0) * w + size_t(x - tile.x0)].push_back(
-                        MeshCrossing{float(t), geometry, tri.primitive, float(weight[1]),
-                                     float(weight[2]), glm::vec3(0.0f)});
+                    out->fragments.push_back(MeshCrossing{float(t), geometry, tri.primitive,
+                                                          float(weight[1]), float(weight[2]),
+                                                          glm::vec3(0.0f)});
+                    out->fragmentPixels.push_back(
+                        uint32_t(size_t(y - tile.y0) * w + size_t(x - tile.x0)));
                 }
             }
             for (int k = 0; k < 3; ++k) e[k] -= dy[k] * kOne;

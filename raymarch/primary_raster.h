@@ -19,6 +19,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -35,6 +36,20 @@ struct MeshCrossing {
     uint32_t primitive;
     float u, v;    // barycentric weights of the triangle's second and third vertex
     glm::vec3 ng;  // geometric normal, cross(p1 − p0, p2 − p0), not unit; 0: not made yet
+};
+
+// A tile's crossings grouped by pixel (PrimaryRaster::Crossings): pixel i = (y − y0)·w +
+// (x − x0) has Count(i) crossings from At(i), unsorted (the raster's order: the tile's
+// bins in row order, each bin's triangles in mesh order). One flat buffer instead of a
+// list per pixel: a tile's fragments are appended as they are rasterized, then grouped
+// by a counting sort on their pixel (stable, so each pixel keeps the raster's order).
+struct TileCrossings {
+    std::vector<uint32_t> start;           // pixel i: crossings[start[i] .. start[i + 1])
+    std::vector<MeshCrossing> crossings;   // grouped by pixel
+    std::vector<MeshCrossing> fragments;   // scratch: in raster order ...
+    std::vector<uint32_t> fragmentPixels;  // ... and the pixel of each
+    size_t Count(size_t pixel) const { return start[pixel + 1] - start[pixel]; }
+    MeshCrossing *At(size_t pixel) { return crossings.data() + start[pixel]; }
 };
 
 // One mesh as the raster reads it: world-space positions and triangles (not owned).
@@ -59,9 +74,9 @@ class PrimaryRaster {
     // True when `camera` has the same pixel rays as the raster's.
     bool Matches(const Camera &camera) const;
 
-    // The crossings of the pixel rays of `tile`, unsorted: out[(y − y0)·w + (x − x0)]
-    // (cleared first; out must hold at least w·h lists).
-    void Crossings(ROI tile, std::vector<MeshCrossing> *out) const;
+    // The crossings of the pixel rays of `tile`, grouped by pixel (out is overwritten;
+    // its buffers are reused, so one TileCrossings per thread allocates only at first).
+    void Crossings(ROI tile, TileCrossings *out) const;
 
   private:
     struct Vertex {
@@ -72,17 +87,16 @@ class PrimaryRaster {
         uint32_t mesh, primitive;
     };
     template <typename Int>
-    void RasterizeTriangle(const Triangle &tri, ROI region, ROI tile,
-                           std::vector<MeshCrossing> *out) const;
+    void RasterizeTriangle(const Triangle &tri, ROI region, ROI tile, TileCrossings *out) const;
 
     Camera camera_;
     bool valid_ = true;
     bool small_ = true;  // every vertex and pixel centre within ±2^29: int64 edge functions
     std::vector<RasterMesh> meshes_;
-    std::vector<std::vector<Vertex>> vertices_;  // per mesh
+    std::vector<std::unique_ptr<Vertex[]>> vertices_;  // per mesh
     int binsX_ = 0, binsY_ = 0;
     std::vector<uint32_t> binStart_;  // triangles of bin b: binTriangles_[binStart_[b] ..]
-    std::vector<Triangle> binTriangles_;
+    std::unique_ptr<Triangle[]> binTriangles_;
 };
 
 }  // namespace fluoray

@@ -150,11 +150,11 @@ TEST(PrimaryRaster, CentresOnSharedEdgesAndVerticesMeetTheSurfaceOnce) {
         EmbreeScene scene({grid});
         // The raster's own crossings, before any twin merge: one triangle per centre.
         std::unique_ptr<PrimaryRaster> r = scene.Rasterize(cam);
-        std::vector<std::vector<MeshCrossing>> raw(32 * 32);
-        r->Crossings(ROI{0, 32, 0, 32}, raw.data());
+        TileCrossings raw;
+        r->Crossings(ROI{0, 32, 0, 32}, &raw);
         for (int y = 5; y < 28; ++y)
             for (int x = 5; x < 28; ++x)
-                ASSERT_EQ(raw[size_t(y) * 32 + x].size(), 1u) << x << "," << y;
+                ASSERT_EQ(raw.Count(size_t(y) * 32 + x), 1u) << x << "," << y;
         for (bool raster : {true, false}) {
             std::vector<SurfaceHits> hits = FrameHits(scene, cam, raster);
             for (int y = 5; y < 28; ++y)
@@ -186,6 +186,51 @@ TEST(PrimaryRaster, CoplanarDuplicatesAreTwoMeshesOrOneTwin) {
         }
     ExpectRasterMatchesTrace(two, cam);
     ExpectRasterMatchesTrace(one, cam);
+}
+
+TEST(PrimaryRaster, HitsAreShadedByTheHeadlightWithEachMeshsOwnShininess) {
+    // Three quads one behind the other, their normals tilted by known angles from the
+    // view direction, with alternating shininess (5, 40, 5): a tile's hits are shaded in
+    // one batch of specular powers, and each hit must still get its own mesh's exponent
+    // and colour. Expected: rgb = max(λ·Kd + Ks·λ^shininess, ambient·Kd)·alpha with
+    // λ = cos(tilt) (core/mesh.h), by std::pow.
+    const Camera cam = SquareCamera(32);
+    struct Layer {
+        float z, tiltRad, shininess, specular, ambient, alpha;
+        glm::vec3 kd;
+    };
+    const Layer layers[] = {{2.0f, 0.3f, 5.0f, 0.2f, 0.3f, 0.6f, {1.0f, 0.5f, 0.25f}},
+                            {4.0f, 0.7f, 40.0f, 0.5f, 0.1f, 0.4f, {0.2f, 0.9f, 0.6f}},
+                            {6.0f, 1.1f, 5.0f, 0.3f, 0.5f, 0.8f, {0.7f, 0.7f, 0.1f}}};
+    std::vector<Mesh> meshes;
+    for (const Layer &l : layers) {
+        Mesh quad = test::MakeQuad(2, 30, 2, 30, l.z);
+        quad.normals.assign(4, glm::vec3(std::sin(l.tiltRad), 0.0f, -std::cos(l.tiltRad)));
+        quad.look.color = l.kd, quad.look.alpha = l.alpha, quad.look.ambient = l.ambient;
+        quad.look.specular = l.specular, quad.look.shininess = l.shininess;
+        meshes.push_back(quad);
+    }
+    EmbreeScene scene(meshes);
+    for (bool raster : {true, false}) {
+        std::vector<SurfaceHits> hits = FrameHits(scene, cam, raster);
+        for (int y = 3; y < 29; ++y)
+            for (int x = 3; x < 29; ++x) {
+                const std::vector<SurfaceHit> &h = hits[size_t(y) * 32 + x].hits;
+                ASSERT_EQ(h.size(), 3u) << x << "," << y;
+                for (int k = 0; k < 3; ++k) {
+                    const Layer &l = layers[k];
+                    const double lambda = std::cos(double(l.tiltRad));
+                    const double spec = l.specular * std::pow(lambda, double(l.shininess));
+                    for (int c = 0; c < 3; ++c) {
+                        const double rgb =
+                            std::max(lambda * l.kd[c] + spec, double(l.ambient) * l.kd[c]);
+                        EXPECT_NEAR(h[k].rgba[c], rgb * l.alpha, 2e-6)
+                            << x << "," << y << " layer " << k << (raster ? " raster" : "");
+                    }
+                    EXPECT_EQ(h[k].rgba.a, l.alpha);
+                }
+            }
+    }
 }
 
 TEST(PrimaryRaster, VerticesFarOutsideThePictureAndOtherCameras) {
