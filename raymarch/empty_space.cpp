@@ -46,7 +46,8 @@ void BlockRanges(const Volume &volume, int B, glm::ivec3 count, const Store &sto
     });
 }
 
-// BlockRanges for sub-cells (B = 4) of integer voxels, about four times faster: one work
+// BlockRanges for sub-cells (B = 4) of integer voxels, about twice as fast (30 against
+// 63 ms for 512×512×128 u16 on two threads, both loaded): one work
 // item per slab of sub-cells along z reads each of its voxel rows once, reduces the row
 // along x (pairs of neighbours first, a contiguous loop the compiler vectorises, then
 // three pairs per block), and folds it into the one or two rows of blocks along y that

@@ -28,9 +28,8 @@
 namespace fluoray {
 
 constexpr int kMacrocellShift = 3;
-constexpr int kMacrocellSize = 1 << kMacrocellShift;  // B; 8³: 4³ was 7% faster in DVR, 5% slower
-                                                      // in MIP and over the memory budget
-// The packet marcher's DVR skips by sub-cells of B/2 (4³; measured 8% faster than by
+constexpr int kMacrocellSize = 1 << kMacrocellShift;  // B; 8³: MIP was 5% slower with 4³
+// The packet marcher's DVR skips by sub-cells of B/2 (4³; measured 7% faster than by
 // cells, while MIP, which compares cell bounds, is 5% slower with them): each cell split in
 // two along each axis, sub-cell s owning the base voxels [s·B/2, (s + 1)·B/2) with the
 // same one-voxel apron and the same infinite first and last ones. Cell c's sub-cells are
@@ -47,8 +46,9 @@ struct MacrocellGrid {
     glm::ivec3 volumeSize{0};
     glm::ivec3 cells{0};
     std::vector<glm::vec2> range;  // raw (min, max) per cell, x fastest
-    // Per sub-cell, x fastest, for u8 and u16 volumes (2 MB for 512×512×128: a sixteenth
-    // of the voxels' bytes); empty for f32 volumes, whose live cells are live throughout.
+    // Per sub-cell, x fastest, for u8 and u16 volumes (2 MB for 512×512×128 u16: a
+    // thirty-second of the voxels' bytes); empty for f32 volumes, whose live cells are live
+    // throughout.
     glm::ivec3 subcells{0};
     std::vector<SubcellRange> subRange;
 

@@ -1,10 +1,10 @@
 // The macrocell grids of recently rendered volumes, so that the frames of a movie or a
-// turntable build each volume's grid once instead of once per frame (about 30 ms for a
-// 512×512×128 u16 volume, 15% of its DVR frame).
+// turntable build each volume's grid once instead of once per frame (13–21 ms on two and
+// one threads for a 512×512×128 u16 volume, 7–11% of its DVR frame).
 //
 // A volume is recognised by its voxels: size, type and a 64-bit hash of its bytes, one
-// pass at memory speed (about a tenth of a grid build), never by its address, which a
-// time series may fill with another time point.
+// pass at memory speed (1.8 ms, about a seventh of a grid build), never by its address,
+// which a time series may fill with another time point.
 #pragma once
 
 #include <memory>

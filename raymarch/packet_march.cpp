@@ -223,7 +223,7 @@ HWY_INLINE VI JumpVec(const LaneState &s, const Constants &c, VI j, VI n, VI cx,
 template <typename T, bool kDvr>
 struct Packet {
     // DVR skips by sub-cells (4³ voxels), MIP by cells (8³): finer cells paid off for DVR
-    // (−8%) and not for MIP (+5%), which compares against each cell's bound.
+    // (−7%) and not for MIP (+5%), which compares against each cell's bound.
     static constexpr int kShift = kDvr ? kSubcellShift : kMacrocellShift;
     const PacketFrame &f;
     const Constants &c;  // channel 0's (and the grid's)
@@ -231,12 +231,12 @@ struct Packet {
     const Constants *cs;  // per channel (depth groups; cs[0] is c)
     LaneState &s;
     const bool counting, linear, wantSurface, monotone, withHits;
-    // MIP: a sample whose v is clearly above the lane's best (by kDeferMargin, unclamped,
-    // t safely positive) is the new maximum whatever PowF rounds, so its curve value and
-    // colour can wait until a sample comes near it or the packet stops (Settle): a ray
-    // climbing a bright blob then evaluates the curve about once instead of per step. The
-    // colour can wait because with α power 1 and no opacity correction it rises with t, so
-    // the per-component maximum is the colour of the maximum.
+    // MIP: a sample whose v is clearly above the lane's best (by 3 × kPowMonotoneMargin,
+    // unclamped, t safely positive) is the new maximum whatever PowF rounds, so its curve
+    // value and colour can wait until a sample comes near it or the packet stops (Settle):
+    // a ray climbing a bright blob then evaluates the curve about once instead of per step.
+    // The colour can wait because with α power 1 and no opacity correction it rises with t,
+    // so the per-component maximum is the colour of the maximum.
     const bool defer;
     MI deferred;
     const Fetch<T> fetch;
