@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 
 #include "raymarch/depth_group.h"
@@ -75,11 +76,32 @@ struct LaneState {
     // MIP: −1 while the brightest sample's t (best) and colour wait (Packet::defer).
     HWY_ALIGN int32_t deferred[kLanes];
     int pixel[kLanes];  // index in the tile's queue, −1 for an idle lane
-    // Mesh surfaces: the ray's hits, the first not yet composited and its t (∞: none).
+    // Mesh surfaces: the ray's hits, the first not yet composited (LoadNextHit): its t
+    // (∞: none), premultiplied colour with the fog applied, and depth.
     const SurfaceHits *hits[kLanes];
     size_t nextHit[kLanes];
     HWY_ALIGN float tHit[kLanes];
+    HWY_ALIGN float hitR[kLanes], hitG[kLanes], hitB[kLanes], hitA[kLanes], hitDepth[kLanes];
 };
+
+// Lane l's next hit (s.hits[l]->hits[s.nextHit[l]]) into its planes, as the reference's
+// CompositeSurfaceHits would composite it (fog included), or tHit = ∞ when none is left.
+void LoadNextHit(const MarchContext &ctx, LaneState &s, int l) {
+    const SurfaceHits *hits = s.hits[l];
+    if (!hits || s.nextHit[l] >= hits->hits.size()) {
+        s.tHit[l] = std::numeric_limits<float>::infinity();
+        return;
+    }
+    const SurfaceHit &h = hits->hits[s.nextHit[l]];
+    glm::vec4 c = h.rgba;
+    if (ctx.settings.fog > 0.0f) {
+        const float fog = Fog(ctx, h.depth);
+        c.r *= 1.0f - fog, c.g *= 1.0f - fog, c.b *= 1.0f - fog;
+    }
+    s.tHit[l] = h.t;
+    s.hitR[l] = c.r, s.hitG[l] = c.g, s.hitB[l] = c.b, s.hitA[l] = c.a;
+    s.hitDepth[l] = h.depth;
+}
 
 // The frame's constants as vectors.
 struct Constants {
@@ -334,38 +356,47 @@ struct Packet {
         hn::Store(vBest, df, s.vBest);
     }
 
-    // DVR with meshes: the lanes in `due` composite their hits before t (CompositeSurfaceHits,
-    // the reference's own step); a lane whose alpha reaches the early termination stops.
+    // DVR with meshes: the lanes in `due` composite their hits before t, one hit per lane
+    // at a time in SIMD: CompositeSurfaceHits's step (the reference's) lane for lane, the
+    // same operations in the same order; a lane whose alpha reaches the early termination
+    // stops. (Per lane in scalar code, with the packet stored and reloaded around it, this
+    // cost a third of the mesh's extra time in the benchmark frame.)
     HWY_NOINLINE void CompositeHits(MF due, VF t) {
         const DF df;
         const DI di;
-        HWY_ALIGN float tl[kLanes];
-        HWY_ALIGN int32_t dueLane[kLanes], stop[kLanes];
-        hn::Store(t, df, tl);
-        hn::Store(hn::VecFromMask(di, hn::RebindMask(di, due)), di, dueLane);
-        Store(nullptr);
-        const float infinity = std::numeric_limits<float>::infinity();
-        for (size_t l = 0; l < hn::Lanes(df); ++l) {
-            stop[l] = 0;
-            if (!dueLane[l]) continue;
-            glm::vec4 acc(s.c0[l], s.c1[l], s.c2[l], s.c3[l]);
-            PixelResult px;
-            px.surfaceDepth = s.surface[l];
-            float d = s.depth[l];
-            bool depthSet = d != infinity;
-            if (CompositeSurfaceHits(s.hits[l], &s.nextHit[l], tl[l], *f.march, &acc, &px, &d,
-                                     &depthSet))
-                stop[l] = -1;
-            s.c0[l] = acc.r, s.c1[l] = acc.g, s.c2[l] = acc.b, s.c3[l] = acc.a;
-            s.depth[l] = d, s.surface[l] = px.surfaceDepth;
-            const std::vector<SurfaceHit> &h = s.hits[l]->hits;
-            s.tHit[l] = s.nextHit[l] < h.size() ? h[s.nextHit[l]].t : infinity;
-        }
-        c0 = hn::Load(df, s.c0), c1 = hn::Load(df, s.c1), c2 = hn::Load(df, s.c2);
-        c3 = hn::Load(df, s.c3);
-        depth = hn::Load(df, s.depth), surface = hn::Load(df, s.surface);
-        tHit = hn::Load(df, s.tHit);
-        running = hn::AndNot(hn::Ne(hn::Load(di, stop), hn::Zero(di)), running);
+        const VF alphaSurface = hn::Set(df, 0.05f);
+        do {
+            const VF r = hn::Load(df, s.hitR), g = hn::Load(df, s.hitG), b = hn::Load(df, s.hitB),
+                     a = hn::Load(df, s.hitA), d = hn::Load(df, s.hitDepth);
+            if (wantSurface)
+                surface = hn::IfThenElse(
+                    hn::And(due, hn::And(hn::Eq(surface, inf), hn::Ge(a, alphaSurface))), d,
+                    surface);
+            const VF transmit = hn::Sub(one, c3);
+            c0 = hn::IfThenElse(due, hn::Add(c0, hn::Mul(transmit, r)), c0);
+            c1 = hn::IfThenElse(due, hn::Add(c1, hn::Mul(transmit, g)), c1);
+            c2 = hn::IfThenElse(due, hn::Add(c2, hn::Mul(transmit, b)), c2);
+            c3 = hn::IfThenElse(due, hn::Add(c3, hn::Mul(transmit, a)), c3);
+            depth = hn::IfThenElse(hn::And(due, hn::And(hn::Eq(depth, inf), hn::Gt(c3, half))), d,
+                                   depth);
+            const MF stop = hn::And(due, hn::Ge(c3, c.earlyTermination));
+            running = hn::AndNot(hn::RebindMask(di, stop), running);
+            // The others move on to their next hit, which may be due too.
+            const MF advance = hn::AndNot(stop, due);
+            HWY_ALIGN uint8_t bits[8];
+            hn::StoreMaskBits(df, advance, bits);
+            uint64_t m = 0;
+            std::memcpy(&m, bits, sizeof(bits));
+            m &= (uint64_t(1) << hn::Lanes(df)) - 1;
+            if (m == 0) return;
+            for (; m; m &= m - 1) {
+                const int l = __builtin_ctzll(m);
+                ++s.nextHit[l];
+                LoadNextHit(*f.march, s, l);
+            }
+            tHit = hn::Load(df, s.tHit);
+            due = hn::And(advance, hn::Lt(tHit, t));
+        } while (!hn::AllFalse(df, due));
     }
 
     // DVR shading and boundary (IntegrateDvr's, EvaluateSample's in a depth group): one
@@ -767,7 +798,7 @@ bool StartRay(const PacketFrame &f, const TileQueue &queue,
     s.pixel[l] = q;
     s.hits[l] = hits;
     s.nextHit[l] = 0;
-    s.tHit[l] = hits && !hits->Empty() ? hits->hits[0].t : inf;
+    LoadNextHit(ctx, s, l);
     s.ox[l] = r.oIndex.x, s.oy[l] = r.oIndex.y, s.oz[l] = r.oIndex.z;
     s.dx[l] = r.dIndex.x, s.dy[l] = r.dIndex.y, s.dz[l] = r.dIndex.z;
     s.wx[l] = ray.d.x, s.wy[l] = ray.d.y, s.wz[l] = ray.d.z;

@@ -121,6 +121,35 @@ TEST(MeshRender, SphereInSlabEqualsClosedFormOnTheSampleGrid) {
     ExpectNear(CentrePixel(plain), Samples(s, 32));
 }
 
+TEST(MeshRender, HitsBetweenTwoSamplesCompositeInOrderBeforeTheNext) {
+    // Two shells 0.1 voxel apart, red outside and blue inside: the centre ray crosses both
+    // between the samples at z = 7.5 and 8.5 (and again between 23.5 and 24.5), so the
+    // marchers must composite both hits, in order, before the sample after them.
+    test::TempDir dir;
+    const Volume vol = Filled({16, 16, 32}, 128.0f);
+    Mesh outer = test::MakeSphere({8.0f, 8.0f, 16.3f}, 8.0f),
+         inner = test::MakeSphere({8.0f, 8.0f, 16.3f}, 7.9f);
+    outer.look.color = {1.0f, 0.0f, 0.0f}, inner.look.color = {0.0f, 0.0f, 1.0f};
+    outer.look.alpha = inner.look.alpha = 0.5f;
+    EmbreeScene meshes({ThroughObj(outer, dir, "outer.obj"), ThroughObj(inner, dir, "inner.obj")});
+    const dvec4 s = LinearSample(128.0 / 255.0);
+    const dvec4 ho = HeadOn({1, 0, 0}, 0.5), hi = HeadOn({0, 0, 1}, 0.5);
+    // Front: poles at z = 8.3 and 8.4, back: 24.2 and 24.3. From the back, samples at
+    // z = 31.5 … 24.5, the poles at 24.3 and 24.2, 16 samples, 8.4 and 8.3, 8 samples.
+    const dvec4 want = Over(
+        Samples(s, 8), Over(ho, Over(hi, Over(Samples(s, 16), Over(hi, Over(ho, Samples(s, 8)))))));
+    for (bool fromBack : {false, true})
+        for (bool reference : {false, true}) {
+            Camera cam = AxisCamera(8.0f, 8.0f, fromBack ? 42.0f : -10.0f, fromBack, 9, 8.0);
+            MarchSettings ms;
+            ms.reference = reference;
+            ChannelImage img =
+                RenderChannelWithSurfaces(vol, LinearTf(), ms, cam, {&meshes, false});
+            SCOPED_TRACE(std::string(fromBack ? "back" : "front") + (reference ? " ref" : " fast"));
+            ExpectNear(CentrePixel(img), want);
+        }
+}
+
 TEST(MeshRender, NestedTransparentSpheresCompositeInDepthOrderFromBothSides) {
     test::TempDir dir;
     // Volume 32³: raw 128 for z < 16, empty behind, so the two views differ.
@@ -389,30 +418,33 @@ TEST(MeshRender, FastMarcherCompositesSurfacesExactlyAsTheReference) {
     EmbreeScene meshes({outer, inner, box});
     TransferFunction tf;
     tf.low = 0.1f;
+    // (Fog dims the hits by their own depth, as it does the samples.)
     for (Projection proj : {Projection::Orthographic, Projection::Perspective})
-        for (double az : {0.0, 35.0, 190.0}) {
-            CameraSettings cs;
-            cs.projection = proj;
-            cs.angles = {az, 20.0, 0.0};
-            cs.zoom = 0.8;
-            Camera cam = OrbitCamera(vol.WorldBounds(), cs, 48, 40);
-            MarchSettings ms;
-            ms.surfaceDepth = true;
-            ChannelImage fast = RenderChannelWithSurfaces(vol, tf, ms, cam, {&meshes, false});
-            ms.reference = true;
-            ChannelImage ref = RenderChannelWithSurfaces(vol, tf, ms, cam, {&meshes, false});
-            ASSERT_EQ(fast.image.rgba.size(), ref.image.rgba.size());
-            EXPECT_EQ(0, std::memcmp(fast.image.rgba.data(), ref.image.rgba.data(),
-                                     ref.image.rgba.size() * 4))
-                << int(proj) << " az " << az;
-            EXPECT_EQ(0, std::memcmp(fast.image.depth.data(), ref.image.depth.data(),
-                                     ref.image.depth.size() * 4));
-            EXPECT_EQ(0, std::memcmp(fast.surfaceDepth.data(), ref.surfaceDepth.data(),
-                                     ref.surfaceDepth.size() * 4));
-            // The meshes are in the picture: the centre pixel is not the plain march.
-            ChannelImage plain = RenderChannel(vol, tf, ms, cam);
-            EXPECT_NE(fast.image.Pixel(24, 20), plain.image.Pixel(24, 20));
-        }
+        for (double az : {0.0, 35.0, 190.0})
+            for (float fog : {0.0f, 0.8f}) {
+                CameraSettings cs;
+                cs.projection = proj;
+                cs.angles = {az, 20.0, 0.0};
+                cs.zoom = 0.8;
+                Camera cam = OrbitCamera(vol.WorldBounds(), cs, 48, 40);
+                MarchSettings ms;
+                ms.surfaceDepth = true;
+                ms.fog = fog;
+                ChannelImage fast = RenderChannelWithSurfaces(vol, tf, ms, cam, {&meshes, false});
+                ms.reference = true;
+                ChannelImage ref = RenderChannelWithSurfaces(vol, tf, ms, cam, {&meshes, false});
+                ASSERT_EQ(fast.image.rgba.size(), ref.image.rgba.size());
+                EXPECT_EQ(0, std::memcmp(fast.image.rgba.data(), ref.image.rgba.data(),
+                                         ref.image.rgba.size() * 4))
+                    << int(proj) << " az " << az << " fog " << fog;
+                EXPECT_EQ(0, std::memcmp(fast.image.depth.data(), ref.image.depth.data(),
+                                         ref.image.depth.size() * 4));
+                EXPECT_EQ(0, std::memcmp(fast.surfaceDepth.data(), ref.surfaceDepth.data(),
+                                         ref.surfaceDepth.size() * 4));
+                // The meshes are in the picture: the centre pixel is not the plain march.
+                ChannelImage plain = RenderChannel(vol, tf, ms, cam);
+                EXPECT_NE(fast.image.Pixel(24, 20), plain.image.Pixel(24, 20));
+            }
 }
 
 TEST(MeshRender, DepthGroupPacketsEqualTheReference) {
