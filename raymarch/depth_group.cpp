@@ -1,6 +1,7 @@
 #include "raymarch/depth_group.h"
 
 #include <cmath>
+#include <memory>
 #include <string>
 
 #include "core/error.h"
@@ -188,8 +189,16 @@ PixelResult IntegrateRayDepthGroup(const Ray &ray, const std::vector<MarchContex
 }
 
 ChannelImage RenderDepthGroup(const std::vector<DepthGroupChannel> &channels, const Camera &camera,
-                              const SurfaceLayer &surfaces) {
+                              const SurfaceLayer &layer) {
     std::vector<MarchContext> ctx = CommitDepthGroup(channels, camera);
+    // Orthographic pixel rays: the meshes rasterized once for the frame (as
+    // RenderChannelWithSurfaces), unless the caller's layer brings a raster for this camera.
+    std::unique_ptr<PrimaryRaster> raster;
+    SurfaceLayer surfaces = layer;
+    if (layer.Active() && !(layer.raster && layer.raster->Matches(camera))) {
+        raster = layer.scene->Rasterize(camera);
+        surfaces.raster = raster.get();
+    }
     const bool mip = ctx[0].settings.mode != RenderMode::Dvr;
     bool surface = false;
     for (const MarchContext &c : ctx) surface = surface || c.settings.surfaceDepth;

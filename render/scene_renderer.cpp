@@ -148,28 +148,37 @@ int FrameOf(const Scene &scene, const Channel &ch) {
 // Meshes (spec section 9): the first march of the view composites them in colour, every
 // later one lets them occlude only (raymarch/embree_scene.h, SurfaceLayer), so a mesh is
 // seen once in layered and composite views and hides what lies behind it in each channel.
-// Marches with meshes use the reference integrator (raymarch/surface_render.h).
-SurfaceLayer NextSurfaceLayer(const EmbreeScene *meshes, bool *meshesShown) {
-    SurfaceLayer s{meshes, *meshesShown};
-    *meshesShown = true;
-    return s;
-}
+// An orthographic view's meshes are rasterized once for all its marches (every channel's
+// march camera is the view's), not once per channel.
+struct ViewSurfaces {
+    const EmbreeScene *scene = nullptr;
+    bool shown = false;                     // a march has composited them in colour
+    std::unique_ptr<PrimaryRaster> raster;  // for the last march camera that had one
+
+    bool Active() const { return scene && !scene->Empty(); }
+    // The layer of the next march, seen through `camera`.
+    SurfaceLayer Next(const Camera &camera) {
+        if (!Active()) return SurfaceLayer{};
+        if (!raster || !raster->Matches(camera)) raster = scene->Rasterize(camera);
+        SurfaceLayer s{scene, shown, raster.get()};
+        shown = true;
+        return s;
+    }
+};
 
 ChannelImage MarchChannel(const Scene &scene, const Volume &vol, const TransferFunction &tf,
-                          const MarchSettings &ms, const Camera &view, const EmbreeScene *meshes,
-                          bool *meshesShown) {
+                          const MarchSettings &ms, const Camera &view, ViewSurfaces *meshes) {
     const Camera camera = MarchCamera(scene, view);
     const TransferFunction marchTf = MarchTf(scene, tf);
-    if (!meshes || meshes->Empty())
+    if (!meshes->Active())
         return ToView(WithShadowDepthRange(scene, RenderChannel(vol, marchTf, ms, camera)), view);
-    return ToView(WithShadowDepthRange(
-                      scene, RenderChannelWithSurfaces(vol, marchTf, ms, camera,
-                                                       NextSurfaceLayer(meshes, meshesShown))),
+    return ToView(WithShadowDepthRange(scene, RenderChannelWithSurfaces(vol, marchTf, ms, camera,
+                                                                        meshes->Next(camera))),
                   view);
 }
 
 Image RenderGroup(const Scene &scene, const Group &g, VolumeProvider &volumes, const Camera &camera,
-                  const EmbreeScene *meshes, bool *meshesShown) {
+                  ViewSurfaces *meshes) {
     std::vector<const Channel *> visible;
     for (const Channel &c : g.channels)
         if (c.visible) visible.push_back(&c);
@@ -182,12 +191,11 @@ Image RenderGroup(const Scene &scene, const Group &g, VolumeProvider &volumes, c
             const Volume &vol = volumes.Get(c->source, FrameOf(scene, *c));
             dg.push_back({&vol, MarchTf(scene, c->tf), ChannelMarch(scene, *c, vol, camera)});
         }
-        ChannelImage marched = ToView(
-            WithShadowDepthRange(
-                scene,
-                RenderDepthGroup(dg, MarchCamera(scene, camera),
-                                 meshes ? NextSurfaceLayer(meshes, meshesShown) : SurfaceLayer{})),
-            camera);
+        const Camera marchCamera = MarchCamera(scene, camera);
+        ChannelImage marched =
+            ToView(WithShadowDepthRange(
+                       scene, RenderDepthGroup(dg, marchCamera, meshes->Next(marchCamera))),
+                   camera);
         // Group overlays: the first channel's shadow settings stand for the group.
         Channel proxy = *visible[0];
         proxy.mode = visible[0]->mode;
@@ -204,8 +212,8 @@ Image RenderGroup(const Scene &scene, const Group &g, VolumeProvider &volumes, c
     std::vector<Image> images;
     for (const Channel *c : visible) {
         const Volume &vol = volumes.Get(c->source, FrameOf(scene, *c));
-        ChannelImage marched = MarchChannel(scene, vol, c->tf, ChannelMarch(scene, *c, vol, camera),
-                                            camera, meshes, meshesShown);
+        ChannelImage marched =
+            MarchChannel(scene, vol, c->tf, ChannelMarch(scene, *c, vol, camera), camera, meshes);
         images.push_back(ToneMapped(ChannelOverlays(scene, *c, vol, camera, marched), g.tone));
     }
     result = images.back();
@@ -331,7 +339,8 @@ Image RenderScene(const Scene &sceneIn, VolumeProvider &volumes) {
         cache.layers = shown;
     }
     const std::shared_ptr<const EmbreeScene> meshScene = cache.scene;
-    bool meshesShown = false;
+    ViewSurfaces meshes;
+    meshes.scene = meshScene.get();
 
     Image combined(camera.width, camera.height);
     if (scene.mode == GroupMode::Depth) {
@@ -342,13 +351,11 @@ Image RenderScene(const Scene &sceneIn, VolumeProvider &volumes) {
             if (g.visible)
                 for (const Channel &c : g.channels) all.channels.push_back(c);
         all.tone = ToneParams{};
-        combined = RenderGroup(scene, all, volumes, camera, meshScene.get(), &meshesShown);
+        combined = RenderGroup(scene, all, volumes, camera, &meshes);
     } else {
         std::vector<Image> groups;
         for (const Group &g : scene.layers)
-            if (g.visible)
-                groups.push_back(
-                    RenderGroup(scene, g, volumes, camera, meshScene.get(), &meshesShown));
+            if (g.visible) groups.push_back(RenderGroup(scene, g, volumes, camera, &meshes));
         if (!groups.empty()) {
             combined = groups.back();
             for (size_t i = groups.size() - 1; i-- > 0;)
