@@ -18,12 +18,20 @@ namespace {
 // Polygons with more corners than this are fanned: ear clipping is quadratic.
 constexpr size_t kMaxEarClipCorners = 1024;
 
+// One read of the file's size into one string (a stringstream copy took 5% of rendering a
+// 1M-triangle OBJ with a volume: the file went through the stream's buffer twice).
 std::string ReadWholeFile(const std::string &path) {
-    std::ifstream in(path, std::ios::binary);
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec))
+        throw FileError(path, "is a directory, not a mesh file");
+    std::ifstream in(path, std::ios::binary | std::ios::ate);
     if (!in) throw FileError(path, "cannot open mesh file");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
+    const std::streamoff size = in.tellg();
+    if (size < 0) throw FileError(path, "cannot read mesh file");
+    std::string bytes(size_t(size), '\0');
+    in.seekg(0);
+    if (size > 0 && !in.read(bytes.data(), size)) throw FileError(path, "cannot read mesh file");
+    return bytes;
 }
 
 // One line of a text format, split into whitespace-separated tokens on demand.

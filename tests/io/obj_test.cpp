@@ -1,6 +1,7 @@
 // Mesh files (io/obj.h): OBJ statements and index forms, polygon triangulation, materials,
 // PLY and STL in both encodings, and clear errors with file and line for bad files.
 #include <cstring>
+#include <filesystem>
 
 #include <gtest/gtest.h>
 
@@ -116,6 +117,17 @@ TEST(Obj, MalformedFilesGiveClearErrors) {
                   .find("unknown statement"),
               std::string::npos);
     EXPECT_THROW(ReadMesh("/nonexistent/x.obj"), Error);
+    {  // a directory named like a mesh: an error naming it, not an empty mesh
+        test::TempDir dir;
+        std::filesystem::create_directory(dir.Path("folder.obj"));
+        try {
+            ReadMesh(dir.Path("folder.obj"));
+            ADD_FAILURE() << "a directory was read as a mesh";
+        } catch (const Error &e) {
+            EXPECT_NE(std::string(e.what()).find("folder.obj"), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find("directory"), std::string::npos) << e.what();
+        }
+    }
     Mesh m;
     EXPECT_THROW(ParseMtl("Kd 1 0 0\n", "m.mtl", &m), Error);  // before newmtl
     EXPECT_THROW(ParseMtl("newmtl a\nKd 2 0 0\n", "m.mtl", &m), Error);
