@@ -126,28 +126,32 @@ struct PendingShading {
     }
 };
 
+// Where a crossing's shading normal comes from: made here from the triangle (Embree's
+// crossings), or made by the raster already (MeshCrossing::ng).
+enum class NormalSource { Triangle, Crossing };
+
 // The first half of one hit's shading: the two-sided headlight's normal and λ = |n·d|,
 // into h, pending in `pending` (occludeOnly: no colour, so nothing is left pending).
+template <NormalSource source>
 void ShadeHit(const GeometryData &g, const MeshCrossing &raw, glm::vec3 dir, bool occludeOnly,
               SurfaceHit *h, PendingShading *pending) {
     h->t = raw.t;
     h->geometry = raw.geometry & 0x7fffffffu;
-    // The raster leaves the geometric normal to be made here, where it is needed.
-    auto geometric = [&] {
-        if (raw.ng != glm::vec3(0.0f)) return raw.ng;
+    glm::vec3 n = raw.ng;
+    if constexpr (source == NormalSource::Triangle) {
         const glm::uvec3 &tri = g.triangles[raw.primitive];
-        const glm::vec3 p0 = g.positions[tri.x];
-        return glm::cross(g.positions[tri.y] - p0, g.positions[tri.z] - p0);
-    };
-    glm::vec3 n;
-    if (!g.normals.empty()) {
-        const glm::uvec3 &tri = g.triangles[raw.primitive];
-        const float u = raw.u, v = raw.v;
-        n = (1.0f - u - v) * g.normals[tri.x] + u * g.normals[tri.y] + v * g.normals[tri.z];
-        // Interpolated normals can cancel; the geometric normal stands in.
-        if (!(glm::dot(n, n) > 1e-12f)) n = geometric();
-    } else {
-        n = geometric();
+        glm::vec3 geometric = raw.ng;
+        if (geometric == glm::vec3(0.0f)) {
+            const glm::vec3 p0 = g.positions[tri.x];
+            geometric = glm::cross(g.positions[tri.y] - p0, g.positions[tri.z] - p0);
+        }
+        n = geometric;
+        if (!g.normals.empty()) {
+            n = InterpolatedNormal(g.normals[tri.x], g.normals[tri.y], g.normals[tri.z], raw.u,
+                                   raw.v);
+            // Interpolated normals can cancel; the geometric normal stands in.
+            if (NormalCancels(n)) n = geometric;
+        }
     }
     float len = glm::length(n);
     n = len > 0.0f ? n / len : -dir;
@@ -167,6 +171,7 @@ void ShadeHit(const GeometryData &g, const MeshCrossing &raw, glm::vec3 dir, boo
 // Sorts the n crossings h (in place), merges the twins of shared edges, then shades what
 // is left (shading a twin that the merge drops would be wasted; the colours are made by
 // pending->Finish) and fills depths.
+template <NormalSource source>
 void FinishHits(const EmbreeScene::Impl &impl, const Ray &ray, const Camera &camera,
                 bool occludeOnly, MeshCrossing *h, size_t n, SurfaceHits *hits,
                 PendingShading *pending) {
@@ -192,8 +197,8 @@ void FinishHits(const EmbreeScene::Impl &impl, const Ray &ray, const Camera &cam
     hits->hits.resize(out);
     for (size_t i = 0; i < out; ++i) {
         SurfaceHit &s = hits->hits[i];
-        ShadeHit(impl.geometries[h[i].geometry & 0x7fffffffu], h[i], ray.d, occludeOnly, &s,
-                 pending);
+        ShadeHit<source>(impl.geometries[h[i].geometry & 0x7fffffffu], h[i], ray.d, occludeOnly, &s,
+                         pending);
         s.depth = depth0 + s.t * depthPerT;
     }
 }
@@ -323,7 +328,8 @@ void EmbreeScene::Trace(const Ray &ray, const Camera &camera, bool occludeOnly,
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(impl_->scene, &ctx.base, &rh);
     thread_local PendingShading pending;
-    FinishHits(*impl_, ray, camera, occludeOnly, raw.data(), raw.size(), hits, &pending);
+    FinishHits<NormalSource::Triangle>(*impl_, ray, camera, occludeOnly, raw.data(), raw.size(),
+                                       hits, &pending);
     pending.Finish(*impl_);
 }
 
@@ -357,8 +363,8 @@ void EmbreeScene::Trace16(const Ray *rays, int count, const Camera &camera, bool
     rtcIntersect16(valid, impl_->scene, &ctx.base, &rh);
     thread_local PendingShading pending;
     for (int i = 0; i < count; ++i)
-        FinishHits(*impl_, rays[i], camera, occludeOnly, raw[i].data(), raw[i].size(), &hits[i],
-                   &pending);
+        FinishHits<NormalSource::Triangle>(*impl_, rays[i], camera, occludeOnly, raw[i].data(),
+                                           raw[i].size(), &hits[i], &pending);
     pending.Finish(*impl_);
 }
 
@@ -366,8 +372,9 @@ std::unique_ptr<PrimaryRaster> EmbreeScene::Rasterize(const Camera &camera) cons
     if (Empty() || !PrimaryRaster::Supports(camera)) return nullptr;
     std::vector<RasterMesh> meshes;
     for (const GeometryData &g : impl_->geometries)
-        meshes.push_back(RasterMesh{g.positions.data(), g.positions.size(), g.triangles.data(),
-                                    g.triangles.size()});
+        meshes.push_back(RasterMesh{g.positions.data(),
+                                    g.normals.empty() ? nullptr : g.normals.data(),
+                                    g.positions.size(), g.triangles.data(), g.triangles.size()});
     auto raster = std::make_unique<PrimaryRaster>(meshes, camera);
     if (!raster->Valid()) return nullptr;
     return raster;
@@ -386,8 +393,8 @@ void EmbreeScene::FinishTile(const PrimaryRaster &raster, const Camera &camera, 
             out.Clear();
             const size_t n = crossings.Count(i);
             if (n == 0) continue;
-            FinishHits(*impl_, camera.GenerateRay(x + 0.5, y + 0.5), camera, occludeOnly,
-                       crossings.At(i), n, &out, &pending);
+            FinishHits<NormalSource::Crossing>(*impl_, camera.GenerateRay(x + 0.5, y + 0.5), camera,
+                                               occludeOnly, crossings.At(i), n, &out, &pending);
         }
     pending.Finish(*impl_);
 }

@@ -63,7 +63,8 @@ PrimaryRaster::PrimaryRaster(const std::vector<RasterMesh> &meshes, const Camera
                     continue;
                 }
                 out[i] = Vertex{std::llround(x * double(kOne)), std::llround(y * double(kOne)),
-                                glm::dot(q, camera.forward)};
+                                glm::dot(q, camera.forward),
+                                mesh.normals ? mesh.normals[i] : mesh.positions[i]};
                 if (!(std::llabs(out[i].x) < kInt64Range && std::llabs(out[i].y) < kInt64Range))
                     small[size_t(c)] = 0;
             }
@@ -268,6 +269,13 @@ void PrimaryRaster::RasterizeTriangle(const Triangle &tri, ROI region, ROI tile,
     const uint32_t geometry = tri.mesh | (slot[1] == 1 ? 0x80000000u : 0u);
     const double invArea = 1.0 / double(area);
     const double tCorner[3] = {p[0]->t, p[1]->t, p[2]->t};
+    // The geometric normal, from the same float positions as a traced hit's: a mesh
+    // without normals is shaded by it, one with normals where they cancel (rare, so
+    // only then are the positions read).
+    auto geometric = [&](glm::vec3 q0, glm::vec3 q1, glm::vec3 q2) {
+        return glm::cross(q1 - q0, q2 - q0);
+    };
+    const glm::vec3 &s0 = v[idx.x].shading, &s1 = v[idx.y].shading, &s2 = v[idx.z].shading;
     const int w = tile.Width();
     for (int64_t y = y0; y <= y1; ++y) {
         Int e[3] = {rowStart[0], rowStart[1], rowStart[2]};
@@ -279,9 +287,18 @@ void PrimaryRaster::RasterizeTriangle(const Triangle &tri, ROI region, ROI tile,
                 if (t >= 0.0) {
                     double weight[3];
                     for (int k = 0; k < 3; ++k) weight[slot[k]] = l[k];
-                    out->fragments.push_back(MeshCrossing{float(t), geometry, tri.primitive,
-                                                          float(weight[1]), float(weight[2]),
-                                                          glm::vec3(0.0f)});
+                    const float u = float(weight[1]), wv = float(weight[2]);
+                    glm::vec3 n;
+                    if (!mesh.normals) {
+                        n = geometric(s0, s1, s2);
+                    } else {
+                        n = InterpolatedNormal(s0, s1, s2, u, wv);
+                        if (NormalCancels(n))
+                            n = geometric(mesh.positions[idx.x], mesh.positions[idx.y],
+                                          mesh.positions[idx.z]);
+                    }
+                    out->fragments.push_back(
+                        MeshCrossing{float(t), geometry, tri.primitive, u, wv, n});
                     out->fragmentPixels.push_back(
                         uint32_t(size_t(y - tile.y0) * w + size_t(x - tile.x0)));
                 }

@@ -34,9 +34,23 @@ struct MeshCrossing {
     float t;
     uint32_t geometry;  // mesh index; top bit set where the ray meets the triangle's back
     uint32_t primitive;
-    float u, v;    // barycentric weights of the triangle's second and third vertex
-    glm::vec3 ng;  // geometric normal, cross(p1 − p0, p2 − p0), not unit; 0: not made yet
+    float u, v;  // barycentric weights of the triangle's second and third vertex
+    // Traced crossings: the geometric normal, cross(p1 − p0, p2 − p0), not unit.
+    // The raster's: the shading normal already, not unit (ShadingNormal below), made
+    // while the triangle's vertices are at hand instead of read again per hit.
+    glm::vec3 ng;
 };
+
+// The normal a crossing is shaded with, before normalization: the vertex normals n0, n1,
+// n2 interpolated at the barycentric (u, v), or the geometric normal ng where they cancel.
+// One expression for the raster and for traced hits, so both round alike.
+inline glm::vec3 InterpolatedNormal(const glm::vec3 &n0, const glm::vec3 &n1, const glm::vec3 &n2,
+                                    float u, float v) {
+    return (1.0f - u - v) * n0 + u * n1 + v * n2;
+}
+inline bool NormalCancels(const glm::vec3 &n) {
+    return !(glm::dot(n, n) > 1e-12f);
+}
 
 // A tile's crossings grouped by pixel (PrimaryRaster::Crossings): pixel i = (y − y0)·w +
 // (x − x0) has Count(i) crossings from At(i), unsorted (the raster's order: the tile's
@@ -52,9 +66,11 @@ struct TileCrossings {
     MeshCrossing *At(size_t pixel) { return crossings.data() + start[pixel]; }
 };
 
-// One mesh as the raster reads it: world-space positions and triangles (not owned).
+// One mesh as the raster reads it: world-space positions, unit normals (null: the mesh
+// is shaded by its geometric normal) and triangles (not owned).
 struct RasterMesh {
     const glm::vec3 *positions = nullptr;
+    const glm::vec3 *normals = nullptr;
     size_t vertexCount = 0;
     const glm::uvec3 *triangles = nullptr;
     size_t triangleCount = 0;
@@ -74,14 +90,18 @@ class PrimaryRaster {
     // True when `camera` has the same pixel rays as the raster's.
     bool Matches(const Camera &camera) const;
 
-    // The crossings of the pixel rays of `tile`, grouped by pixel (out is overwritten;
-    // its buffers are reused, so one TileCrossings per thread allocates only at first).
+    // The crossings of the pixel rays of `tile`, grouped by pixel, each with its shading
+    // normal (out is overwritten; its buffers are reused, so one TileCrossings per thread
+    // allocates only at first).
     void Crossings(ROI tile, TileCrossings *out) const;
 
   private:
     struct Vertex {
         int64_t x, y;  // pixel position, 16 fraction bits; pixel centres at i + ½
         double t;      // depth along the ray
+        // What shading reads, copied here to come with x, y, t: the vertex normal, or
+        // where the mesh has none the world position (for the geometric normal).
+        glm::vec3 shading;
     };
     struct Triangle {
         uint32_t mesh, primitive;

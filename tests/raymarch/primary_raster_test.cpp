@@ -77,6 +77,7 @@ size_t ExpectRasterMatchesTrace(const EmbreeScene &scene, const Camera &cam) {
             EXPECT_NEAR(a[i].depth, b[i].depth, 1e-4f * std::max(1.0f, b[i].t));
             EXPECT_EQ(a[i].geometry, b[i].geometry);
             for (int c = 0; c < 4; ++c) EXPECT_NEAR(a[i].rgba[c], b[i].rgba[c], 1e-4f);
+            for (int c = 0; c < 3; ++c) EXPECT_NEAR(a[i].normal[c], b[i].normal[c], 1e-4f);
             if (i > 0) {
                 EXPECT_LE(a[i - 1].t, a[i].t);
             }
@@ -231,6 +232,59 @@ TEST(PrimaryRaster, HitsAreShadedByTheHeadlightWithEachMeshsOwnShininess) {
                 }
             }
     }
+}
+
+TEST(PrimaryRaster, HitsAreShadedByTheNormalsInterpolatedAtTheirCrossing) {
+    // A wavy height field with random vertex normals, and a patch of zero normals (they
+    // cancel: the geometric normal stands in). One layer: every pixel centre inside has
+    // one crossing, and its hit's normal is n = (1 − u − v)·n0 + u·n1 + v·n2 at that
+    // crossing's barycentrics (or cross(p1 − p0, p2 − p0)), unit, turned to the eye.
+    const Camera cam = SquareCamera(32);
+    const int cells = 23;
+    Mesh field = MakeGrid(cells, 4.3, 4.6, 1.0, 0.0f);  // no centre on an edge
+    std::mt19937 rng(99);
+    std::uniform_real_distribution<float> coord(-1.0f, 1.0f);
+    for (size_t i = 0; i < field.positions.size(); ++i) {
+        glm::vec3 &p = field.positions[i];
+        p.z = 8.0f + 1.5f * std::sin(0.4f * p.x) * std::cos(0.3f * p.y);
+        const int gx = int(i) % (cells + 1), gy = int(i) / (cells + 1);
+        const bool zero = gx >= 6 && gx <= 11 && gy >= 6 && gy <= 11;
+        field.normals.push_back(
+            zero ? glm::vec3(0.0f)
+                 : glm::normalize(glm::vec3(coord(rng), coord(rng), coord(rng) - 1.5f)));
+    }
+    EmbreeScene scene({field});
+    std::vector<SurfaceHits> hits = FrameHits(scene, cam, true);
+    std::unique_ptr<PrimaryRaster> r = scene.Rasterize(cam);
+    ASSERT_NE(r, nullptr);
+    int geometricPixels = 0;
+    TileCrossings raw;
+    for (int y0 = 0; y0 < 32; y0 += 16)
+        for (int x0 = 0; x0 < 32; x0 += 16) {
+            r->Crossings(ROI{x0, x0 + 16, y0, y0 + 16}, &raw);
+            for (int y = std::max(y0, 5); y < std::min(y0 + 16, 27); ++y)
+                for (int x = std::max(x0, 5); x < std::min(x0 + 16, 27); ++x) {
+                    const size_t i = size_t(y - y0) * 16 + (x - x0);
+                    ASSERT_EQ(raw.Count(i), 1u) << x << "," << y;
+                    const MeshCrossing &c = raw.At(i)[0];
+                    const glm::uvec3 tri = field.triangles[c.primitive];
+                    const glm::vec3 *nv = field.normals.data(), *pv = field.positions.data();
+                    glm::vec3 n =
+                        (1.0f - c.u - c.v) * nv[tri.x] + c.u * nv[tri.y] + c.v * nv[tri.z];
+                    if (glm::dot(n, n) <= 1e-12f) {
+                        n = glm::cross(pv[tri.y] - pv[tri.x], pv[tri.z] - pv[tri.x]);
+                        ++geometricPixels;
+                    }
+                    n = glm::normalize(n);
+                    if (n.z > 0.0f) n = -n;  // the view is along +z
+                    const std::vector<SurfaceHit> &h = hits[size_t(y) * 32 + x].hits;
+                    ASSERT_EQ(h.size(), 1u);
+                    for (int k = 0; k < 3; ++k)
+                        EXPECT_NEAR(h[0].normal[k], n[k], 1e-6f) << x << "," << y;
+                }
+        }
+    EXPECT_GT(geometricPixels, 9);  // the zero patch covers 5 × 5 cells
+    ExpectRasterMatchesTrace(scene, cam);
 }
 
 TEST(PrimaryRaster, VerticesFarOutsideThePictureAndOtherCameras) {
