@@ -62,9 +62,8 @@ PrimaryRaster::PrimaryRaster(const std::vector<RasterMesh> &meshes, const Camera
                     ok[size_t(c)] = 0;
                     continue;
                 }
-                out[i] = Vertex{std::llround(x * double(kOne)), std::llround(y * double(kOne)),
-                                glm::dot(q, camera.forward),
-                                mesh.normals ? mesh.normals[i] : mesh.positions[i]};
+                out[i] = Vertex{RoundHalfAway(x * double(kOne)), RoundHalfAway(y * double(kOne)),
+                                glm::dot(q, camera.forward)};
                 if (!(std::llabs(out[i].x) < kInt64Range && std::llabs(out[i].y) < kInt64Range))
                     small[size_t(c)] = 0;
             }
@@ -79,56 +78,52 @@ PrimaryRaster::PrimaryRaster(const std::vector<RasterMesh> &meshes, const Camera
     small_ = small_ && int64_t(camera.width) * kOne < kInt64Range &&
              int64_t(camera.height) * kOne < kInt64Range;
 
-    // 2. Bin every triangle into the bins its pixel centres fall in: the bin range of
-    // each triangle first (in parallel), then counts and the triangles by bin.
+    // 2. Bin every triangle into the bins its pixel centres fall in: counts (each
+    // triangle's bin range made and kept on the way), then the triangles by bin.
     binsX_ = (camera.width + kBinSize - 1) / kBinSize;
     binsY_ = (camera.height + kBinSize - 1) / kBinSize;
+    // (16-bit bin coordinates: half the bytes to write and read again of 32-bit ones.)
+    if (binsX_ > INT16_MAX || binsY_ > INT16_MAX) {
+        valid_ = false;
+        return;
+    }
     struct BinRange {
-        int32_t x0, x1, y0, y1;  // inclusive; x0 > x1: no pixel centre
+        int16_t x0, x1, y0, y1;  // inclusive; x0 > x1: no pixel centre
+    };
+    auto binRange = [&](const Vertex *v, glm::uvec3 t) {
+        const Vertex &a = v[t.x], &b = v[t.y], &d = v[t.z];
+        int64_t x0, x1, y0, y1;
+        CentreRange(std::min({a.x, b.x, d.x}), std::max({a.x, b.x, d.x}), &x0, &x1);
+        CentreRange(std::min({a.y, b.y, d.y}), std::max({a.y, b.y, d.y}), &y0, &y1);
+        x0 = std::max<int64_t>(x0, 0), y0 = std::max<int64_t>(y0, 0);
+        x1 = std::min<int64_t>(x1, camera.width - 1);
+        y1 = std::min<int64_t>(y1, camera.height - 1);
+        if (x0 > x1 || y0 > y1) return BinRange{1, 0, 1, 0};
+        return BinRange{int16_t(x0 / kBinSize), int16_t(x1 / kBinSize), int16_t(y0 / kBinSize),
+                        int16_t(y1 / kBinSize)};
     };
     std::vector<std::unique_ptr<BinRange[]>> ranges(meshes_.size());  // every entry written
-    for (size_t m = 0; m < meshes_.size(); ++m) {
-        const RasterMesh &mesh = meshes_[m];
-        const Vertex *v = vertices_[m].get();
-        ranges[m] = std::make_unique_for_overwrite<BinRange[]>(mesh.triangleCount);
-        const int64_t chunk = 1 << 16;
-        ParallelFor((int64_t(mesh.triangleCount) + chunk - 1) / chunk, [&](int64_t c) {
-            const size_t end = std::min(mesh.triangleCount, size_t((c + 1) * chunk));
-            for (size_t i = size_t(c * chunk); i < end; ++i) {
-                const glm::uvec3 t = mesh.triangles[i];
-                const Vertex &a = v[t.x], &b = v[t.y], &d = v[t.z];
-                int64_t x0, x1, y0, y1;
-                CentreRange(std::min({a.x, b.x, d.x}), std::max({a.x, b.x, d.x}), &x0, &x1);
-                CentreRange(std::min({a.y, b.y, d.y}), std::max({a.y, b.y, d.y}), &y0, &y1);
-                x0 = std::max<int64_t>(x0, 0), y0 = std::max<int64_t>(y0, 0);
-                x1 = std::min<int64_t>(x1, camera.width - 1);
-                y1 = std::min<int64_t>(y1, camera.height - 1);
-                BinRange &r = ranges[m][i];
-                if (x0 > x1 || y0 > y1) {
-                    r = BinRange{1, 0, 1, 0};
-                    continue;
-                }
-                r = BinRange{int32_t(x0 / kBinSize), int32_t(x1 / kBinSize), int32_t(y0 / kBinSize),
-                             int32_t(y1 / kBinSize)};
-            }
-        });
-    }
+    for (size_t m = 0; m < meshes_.size(); ++m)
+        ranges[m] = std::make_unique_for_overwrite<BinRange[]>(meshes_[m].triangleCount);
     // Counts and fill in parallel over K slices of the triangles (in mesh order): slice
     // k's triangles of bin b go after those of slices < k, so every bin lists its
-    // triangles in mesh order whatever the thread count.
+    // triangles in mesh order whatever the thread count. The count pass makes the bin
+    // ranges (makeRanges), the fill pass reads them.
     const size_t bins = size_t(binsX_) * binsY_;
     std::vector<size_t> meshStart(meshes_.size() + 1, 0);
     for (size_t m = 0; m < meshes_.size(); ++m)
         meshStart[m + 1] = meshStart[m] + meshes_[m].triangleCount;
     const size_t total = meshStart.back();
     const int64_t slices = std::clamp<int64_t>(int64_t(total >> 16), 1, 16);
-    auto forSlice = [&](int64_t k, auto &&body) {
+    auto forSlice = [&](int64_t k, bool makeRanges, auto &&body) {
         const size_t g0 = total * size_t(k) / size_t(slices);
         const size_t g1 = total * size_t(k + 1) / size_t(slices);
         for (size_t m = 0; m < meshes_.size(); ++m) {
             const size_t i0 = std::max(g0, meshStart[m]) - meshStart[m];
             const size_t i1 = std::min(g1, meshStart[m + 1]);
+            const Vertex *v = vertices_[m].get();
             for (size_t i = i0; i + meshStart[m] < i1; ++i) {
+                if (makeRanges) ranges[m][i] = binRange(v, meshes_[m].triangles[i]);
                 const BinRange &r = ranges[m][i];
                 for (int by = r.y0; by <= r.y1; ++by)
                     for (int bx = r.x0; bx <= r.x1; ++bx)
@@ -139,7 +134,7 @@ PrimaryRaster::PrimaryRaster(const std::vector<RasterMesh> &meshes, const Camera
     std::vector<uint32_t> counts(size_t(slices) * bins, 0);
     ParallelFor(slices, [&](int64_t k) {
         uint32_t *c = &counts[size_t(k) * bins];
-        forSlice(k, [&](size_t bin, Triangle) { ++c[bin]; });
+        forSlice(k, true, [&](size_t bin, Triangle) { ++c[bin]; });
     });
     // counts[k·bins + b] becomes slice k's first place in bin b.
     binStart_.assign(bins + 1, 0);
@@ -156,7 +151,7 @@ PrimaryRaster::PrimaryRaster(const std::vector<RasterMesh> &meshes, const Camera
     binTriangles_ = std::make_unique_for_overwrite<Triangle[]>(place);  // every entry written
     ParallelFor(slices, [&](int64_t k) {
         uint32_t *next = &counts[size_t(k) * bins];
-        forSlice(k, [&](size_t bin, Triangle t) { binTriangles_[next[bin]++] = t; });
+        forSlice(k, false, [&](size_t bin, Triangle t) { binTriangles_[next[bin]++] = t; });
     });
 }
 
@@ -198,6 +193,12 @@ void PrimaryRaster::Crossings(ROI tile, TileCrossings *out) const {
                     __builtin_prefetch(&v[idx.x]);
                     __builtin_prefetch(&v[idx.y]);
                     __builtin_prefetch(&v[idx.z]);
+                    const glm::vec3 *shading = meshes_[ahead.mesh].normals
+                                                   ? meshes_[ahead.mesh].normals
+                                                   : meshes_[ahead.mesh].positions;
+                    __builtin_prefetch(&shading[idx.x]);
+                    __builtin_prefetch(&shading[idx.y]);
+                    __builtin_prefetch(&shading[idx.z]);
                 }
                 const Triangle &tri = binTriangles_[k];
                 if (small_)
@@ -275,7 +276,8 @@ void PrimaryRaster::RasterizeTriangle(const Triangle &tri, ROI region, ROI tile,
     auto geometric = [&](glm::vec3 q0, glm::vec3 q1, glm::vec3 q2) {
         return glm::cross(q1 - q0, q2 - q0);
     };
-    const glm::vec3 &s0 = v[idx.x].shading, &s1 = v[idx.y].shading, &s2 = v[idx.z].shading;
+    const glm::vec3 *shading = mesh.normals ? mesh.normals : mesh.positions;
+    const glm::vec3 &s0 = shading[idx.x], &s1 = shading[idx.y], &s2 = shading[idx.z];
     const int w = tile.Width();
     for (int64_t y = y0; y <= y1; ++y) {
         Int e[3] = {rowStart[0], rowStart[1], rowStart[2]};

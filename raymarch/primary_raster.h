@@ -14,8 +14,9 @@
 // triangle's plane at the pixel centre (barycentric interpolation of the vertex depths).
 // Moving vertices to the fixed-point grid moves coverage by at most 2^-17 pixel.
 //
-// Perspective cameras, and views in which a vertex projects farther than 2^40 pixels
-// from the image, are not supported (Supports / Valid): the caller traces instead.
+// Perspective cameras, views in which a vertex projects farther than 2^40 pixels from
+// the image, and images over 2^19 pixels wide or high (16-bit bin coordinates) are not
+// supported (Supports / Valid): the caller traces instead.
 #pragma once
 
 #include <cstdint>
@@ -36,7 +37,7 @@ struct MeshCrossing {
     uint32_t primitive;
     float u, v;  // barycentric weights of the triangle's second and third vertex
     // Traced crossings: the geometric normal, cross(p1 − p0, p2 − p0), not unit.
-    // The raster's: the shading normal already, not unit (ShadingNormal below), made
+    // The raster's: the shading normal already, not unit (InterpolatedNormal below), made
     // while the triangle's vertices are at hand instead of read again per hit.
     glm::vec3 ng;
 };
@@ -76,6 +77,15 @@ struct RasterMesh {
     size_t triangleCount = 0;
 };
 
+// std::llround(x) for |x| < 2^62 (the raster's fixed-point coordinates stay below 2^56),
+// without the library call: x truncated, then one step away from zero where the dropped
+// fraction (exact in double) is at least ½.
+inline int64_t RoundHalfAway(double x) {
+    const int64_t whole = int64_t(x);
+    const double fraction = x - double(whole);
+    return whole + int64_t(fraction >= 0.5) - int64_t(fraction <= -0.5);
+}
+
 class PrimaryRaster {
   public:
     static bool Supports(const Camera &camera) {
@@ -99,9 +109,6 @@ class PrimaryRaster {
     struct Vertex {
         int64_t x, y;  // pixel position, 16 fraction bits; pixel centres at i + ½
         double t;      // depth along the ray
-        // What shading reads, copied here to come with x, y, t: the vertex normal, or
-        // where the mesh has none the world position (for the geometric normal).
-        glm::vec3 shading;
     };
     struct Triangle {
         uint32_t mesh, primitive;

@@ -287,6 +287,33 @@ TEST(PrimaryRaster, HitsAreShadedByTheNormalsInterpolatedAtTheirCrossing) {
     ExpectRasterMatchesTrace(scene, cam);
 }
 
+TEST(PrimaryRaster, FixedPointRoundingIsLlround) {
+    // Halves round away from zero; the neighbours of halves and of integers, and values
+    // past 2^52 (already integers) and up to the raster's 2^56, as std::llround does.
+    std::vector<double> xs = {0.0,
+                              -0.0,
+                              0.5,
+                              -0.5,
+                              1.5,
+                              -1.5,
+                              2.5,
+                              -2.5,
+                              0.49999999999999994,
+                              -0.49999999999999994,
+                              4503599627370495.5,
+                              -4503599627370495.5,
+                              4503599627370497.0,
+                              72057594037927936.0,
+                              -72057594037927935.0};
+    for (double h = 0.5; h < 1e6; h = h * 3.0 + 0.5)
+        for (double x : {h, std::nextafter(h, 0.0), std::nextafter(h, 1e300), h + 0.5})
+            xs.insert(xs.end(), {x, -x});
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> wide(-1e12, 1e12);
+    for (int i = 0; i < 1000; ++i) xs.push_back(wide(rng));
+    for (double x : xs) EXPECT_EQ(RoundHalfAway(x), std::llround(x)) << x;
+}
+
 TEST(PrimaryRaster, VerticesFarOutsideThePictureAndOtherCameras) {
     // A quad 10^6 pixels across (edge functions past int64's range for this raster's
     // fixed point) still covers every pixel once, at its depth.
@@ -310,6 +337,12 @@ TEST(PrimaryRaster, VerticesFarOutsideThePictureAndOtherCameras) {
         for (size_t i = 0; i < traced[p].hits.size(); ++i)
             EXPECT_EQ(withOther[p].hits[i].t, traced[p].hits[i].t);
     }
+    // Images past 16-bit bin coordinates are traced: no raster.
+    Camera wide = cam;
+    wide.width = 1 << 20, wide.height = 1;
+    EXPECT_EQ(sphere.Rasterize(wide), nullptr);
+    wide.width = 16 * 32767;  // 32767 bins of 16 pixels: still rasterized
+    EXPECT_NE(sphere.Rasterize(wide), nullptr);
     // Perspective views are traced: no raster.
     Camera persp = cam;
     persp.projection = Projection::Perspective;
