@@ -385,17 +385,35 @@ void EmbreeScene::FinishTile(const PrimaryRaster &raster, const Camera &camera, 
     const int w = tile.Width();
     thread_local TileCrossings crossings;
     thread_local PendingShading pending;
+    thread_local std::vector<glm::dvec3> columnOrigins;
     raster.Crossings(tile, &crossings);
-    for (int y = tile.y0; y < tile.y1; ++y)
+    // The pixel rays, as Camera::GenerateRay makes them for an orthographic camera (the
+    // raster's only kind): origin position + right·sx + down·sy, summed in that order,
+    // with position + right·sx made once per column and down·sy once per row instead of
+    // per pixel (the same double operations, so the same float origins; three divisions
+    // per pixel saved).
+    const double halfWidth = camera.HalfWidth();
+    columnOrigins.resize(size_t(w));
+    for (int x = tile.x0; x < tile.x1; ++x) {
+        const double sx = (2.0 * (x + 0.5) / camera.width - 1.0) * halfWidth;
+        columnOrigins[size_t(x - tile.x0)] = camera.position + camera.right * sx;
+    }
+    Ray ray;
+    ray.d = glm::vec3(camera.forward);
+    for (int y = tile.y0; y < tile.y1; ++y) {
+        const double sy = (2.0 * (y + 0.5) / camera.height - 1.0) * camera.halfHeight;
+        const glm::dvec3 rowOffset = camera.down * sy;
         for (int x = tile.x0; x < tile.x1; ++x) {
             const size_t i = size_t(y - tile.y0) * w + size_t(x - tile.x0);
             SurfaceHits &out = (*hits)[i];
             out.Clear();
             const size_t n = crossings.Count(i);
             if (n == 0) continue;
-            FinishHits<NormalSource::Crossing>(*impl_, camera.GenerateRay(x + 0.5, y + 0.5), camera,
-                                               occludeOnly, crossings.At(i), n, &out, &pending);
+            ray.o = glm::vec3(columnOrigins[size_t(x - tile.x0)] + rowOffset);
+            FinishHits<NormalSource::Crossing>(*impl_, ray, camera, occludeOnly, crossings.At(i), n,
+                                               &out, &pending);
         }
+    }
     pending.Finish(*impl_);
 }
 

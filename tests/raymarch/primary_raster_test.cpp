@@ -287,6 +287,42 @@ TEST(PrimaryRaster, HitsAreShadedByTheNormalsInterpolatedAtTheirCrossing) {
     ExpectRasterMatchesTrace(scene, cam);
 }
 
+TEST(PrimaryRaster, DepthsAreThoseOfTheCamerasPixelRays) {
+    // FinishTile makes the tile's pixel rays itself (columns and rows hoisted): every
+    // hit's depth must be Depth(GenerateRay(x + ½, y + ½).o) + t·(d·forward) to the bit,
+    // here for an oblique view of a non-square image with partial tiles and a window
+    // whose half sizes are not round numbers. (An orthographic origin's depth is zero
+    // but for the rounding of the origin to float: the scene lies 4096 from the world
+    // origin, so that rounding shows in the depths.)
+    const glm::vec3 far(4096.0f, -4096.0f, 4096.0f);
+    Mesh soup;
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> pos(-2.0f, 34.0f);
+    for (int i = 0; i < 300; ++i) {
+        glm::vec3 c(pos(rng), pos(rng), 16.0f + 0.3f * (pos(rng) - 16.0f));
+        for (int k = 0; k < 3; ++k)
+            soup.positions.push_back(far + c + glm::vec3(pos(rng), pos(rng), pos(rng)) * 0.2f);
+        soup.triangles.push_back({uint32_t(3 * i), uint32_t(3 * i + 1), uint32_t(3 * i + 2)});
+    }
+    EmbreeScene scene({soup});
+    Camera cam = SquareCamera(32, glm::normalize(glm::dvec3(0.2, 0.35, 1.0)));
+    cam.right = glm::normalize(glm::cross(cam.forward, glm::dvec3(0, -1, 0)));
+    cam.down = glm::cross(cam.forward, cam.right);
+    cam.width = 41, cam.height = 27, cam.halfHeight = 13.37;
+    cam.position += glm::dvec3(far);
+    std::vector<SurfaceHits> hits = FrameHits(scene, cam, true);
+    const float depthPerT = float(glm::dot(glm::dvec3(glm::vec3(cam.forward)), cam.forward));
+    size_t checked = 0;
+    for (int y = 0; y < cam.height; ++y)
+        for (int x = 0; x < cam.width; ++x)
+            for (const SurfaceHit &h : hits[size_t(y) * cam.width + x].hits) {
+                const float depth0 = cam.Depth(cam.GenerateRay(x + 0.5, y + 0.5).o);
+                ASSERT_EQ(h.depth, depth0 + h.t * depthPerT) << x << "," << y;
+                ++checked;
+            }
+    EXPECT_GT(checked, 500u);
+}
+
 TEST(PrimaryRaster, FixedPointRoundingIsLlround) {
     // Halves round away from zero; the neighbours of halves and of integers, and values
     // past 2^52 (already integers) and up to the raster's 2^56, as std::llround does.
