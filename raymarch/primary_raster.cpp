@@ -278,18 +278,19 @@ void PrimaryRaster::RasterizeTriangle(const Triangle &tri, ROI region, ROI tile,
     };
     const glm::vec3 *shading = mesh.normals ? mesh.normals : mesh.positions;
     const glm::vec3 &s0 = shading[idx.x], &s1 = shading[idx.y], &s2 = shading[idx.z];
+    const bool swapped = slot[1] != 1;
     const int w = tile.Width();
     for (int64_t y = y0; y <= y1; ++y) {
         Int e[3] = {rowStart[0], rowStart[1], rowStart[2]};
+        const int64_t rowPixel = (y - tile.y0) * w - tile.x0;
         for (int64_t x = x0; x <= x1; ++x) {
             if (e[0] >= bias[0] && e[1] >= bias[1] && e[2] >= bias[2]) {
                 const double l[3] = {double(e[0]) * invArea, double(e[1]) * invArea,
                                      double(e[2]) * invArea};
                 const double t = l[0] * tCorner[0] + l[1] * tCorner[1] + l[2] * tCorner[2];
                 if (t >= 0.0) {
-                    double weight[3];
-                    for (int k = 0; k < 3; ++k) weight[slot[k]] = l[k];
-                    const float u = float(weight[1]), wv = float(weight[2]);
+                    // The mesh triangle's second and third vertex's weights.
+                    const float u = float(swapped ? l[2] : l[1]), wv = float(swapped ? l[1] : l[2]);
                     glm::vec3 n;
                     if (!mesh.normals) {
                         n = geometric(s0, s1, s2);
@@ -301,8 +302,7 @@ void PrimaryRaster::RasterizeTriangle(const Triangle &tri, ROI region, ROI tile,
                     }
                     out->fragments.push_back(
                         MeshCrossing{float(t), geometry, tri.primitive, u, wv, n});
-                    out->fragmentPixels.push_back(
-                        uint32_t(size_t(y - tile.y0) * w + size_t(x - tile.x0)));
+                    out->fragmentPixels.push_back(uint32_t(rowPixel + x));
                 }
             }
             for (int k = 0; k < 3; ++k) e[k] -= dy[k] * kOne;
