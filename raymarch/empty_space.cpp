@@ -191,7 +191,9 @@ std::vector<float> ClassifySubcells(const MacrocellGrid &grid,
                                     const TransferFunctionConstants &tf) {
     const glm::ivec3 sc = grid.subcells;
     std::vector<float> vMax(size_t(sc.x) * sc.y * sc.z);
-    for (int z = 0; z < sc.z; ++z)
+    // (Per frame: in parallel over slices, each sub-cell on its own.)
+    ParallelFor(sc.z, [&](int64_t item) {
+        const int z = int(item);
         for (int y = 0; y < sc.y; ++y)
             for (int x = 0; x < sc.x; ++x) {
                 const size_t i = grid.SubIndex(x, y, z);
@@ -202,6 +204,7 @@ std::vector<float> ClassifySubcells(const MacrocellGrid &grid,
                     vMax[i] = RangeVMax(tf, float(grid.subRange[i].lo), float(grid.subRange[i].hi));
                 }
             }
+    });
     return vMax;
 }
 
@@ -216,11 +219,14 @@ std::vector<uint8_t> EmptyDistance(const MacrocellGrid &grid, const std::vector<
     const int K = kMaxEmptyDistance;
     std::vector<uint8_t> d(vMax.size()), e(vMax.size());
     for (size_t i = 0; i < vMax.size(); ++i) d[i] = vMax[i] > -kInfinity ? 0 : uint8_t(K);
-    // d ← min over |o| < K of max(|o|, d at the offset o along the axis).
+    // d ← min over |o| < K of max(|o|, d at the offset o along the axis). Each pass reads
+    // one array and writes the other, so its slices run in parallel (per frame, the
+    // sub-cells' pass took 12 ms on one thread).
     auto pass = [&](const std::vector<uint8_t> &src, std::vector<uint8_t> &dst, int axis) {
         const size_t stride = axis == 0 ? 1 : axis == 1 ? size_t(n.x) : size_t(n.x) * n.y;
         const int len = n[axis];
-        for (int z = 0; z < n.z; ++z)
+        ParallelFor(n.z, [&](int64_t item) {
+            const int z = int(item);
             for (int y = 0; y < n.y; ++y)
                 for (int x = 0; x < n.x; ++x) {
                     size_t i = grid.Index(x, y, z);
@@ -234,6 +240,7 @@ std::vector<uint8_t> EmptyDistance(const MacrocellGrid &grid, const std::vector<
                     }
                     dst[i] = uint8_t(best);
                 }
+        });
     };
     pass(d, e, 0);
     pass(e, d, 1);
