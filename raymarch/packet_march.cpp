@@ -383,11 +383,10 @@ struct Packet {
             running = hn::AndNot(hn::RebindMask(di, stop), running);
             // The others move on to their next hit, which may be due too.
             const MF advance = hn::AndNot(stop, due);
-            HWY_ALIGN uint8_t bits[8];
+            uint8_t bits[8] = {};  // (StoreMaskBits writes (lanes + 7) / 8 of them)
             hn::StoreMaskBits(df, advance, bits);
             uint64_t m = 0;
-            std::memcpy(&m, bits, sizeof(bits));
-            m &= (uint64_t(1) << hn::Lanes(df)) - 1;
+            std::memcpy(&m, bits, (hn::MaxLanes(df) + 7) / 8);
             if (m == 0) return;
             for (; m; m &= m - 1) {
                 const int l = __builtin_ctzll(m);
