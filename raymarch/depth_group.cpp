@@ -194,11 +194,7 @@ ChannelImage RenderDepthGroup(const std::vector<DepthGroupChannel> &channels, co
     // Orthographic pixel rays: the meshes rasterized once for the frame (as
     // RenderChannelWithSurfaces), unless the caller's layer brings a raster for this camera.
     std::unique_ptr<PrimaryRaster> raster;
-    SurfaceLayer surfaces = layer;
-    if (layer.Active() && !(layer.raster && layer.raster->Matches(camera))) {
-        raster = layer.scene->Rasterize(camera);
-        surfaces.raster = raster.get();
-    }
+    const SurfaceLayer surfaces = WithRaster(layer, camera, &raster);
     const bool mip = ctx[0].settings.mode != RenderMode::Dvr;
     bool surface = false;
     for (const MarchContext &c : ctx) surface = surface || c.settings.surfaceDepth;

@@ -417,6 +417,15 @@ void EmbreeScene::FinishTile(const PrimaryRaster &raster, const Camera &camera, 
     pending.Finish(*impl_);
 }
 
+SurfaceLayer WithRaster(const SurfaceLayer &layer, const Camera &camera,
+                        std::unique_ptr<PrimaryRaster> *made) {
+    if (!layer.Active() || (layer.raster && layer.raster->Matches(camera))) return layer;
+    *made = layer.scene->Rasterize(camera);
+    SurfaceLayer out = layer;
+    out.raster = made->get();
+    return out;
+}
+
 void TraceTile(const SurfaceLayer &layer, const Camera &camera, ROI tile,
                std::vector<SurfaceHits> *hits) {
     const int w = tile.Width(), h = tile.Height();

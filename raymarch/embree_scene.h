@@ -82,6 +82,13 @@ struct SurfaceLayer {
     bool Active() const { return scene && !scene->Empty(); }
 };
 
+// `layer` with a raster of its meshes for `camera`'s pixel rays: the layer's own when it
+// matches the camera, else one made into *made (none where the raster does not apply,
+// e.g. perspective: the marches then trace). Every march of a frame with meshes calls it,
+// so a frame rasterizes once.
+SurfaceLayer WithRaster(const SurfaceLayer &layer, const Camera &camera,
+                        std::unique_ptr<PrimaryRaster> *made);
+
 // Traces the pixel rays of a tile (camera.GenerateRay(x + ½, y + ½)), in packets of 16
 // along each row, into hits[(y − tile.y0)·tile.Width() + (x − tile.x0)] (resized).
 void TraceTile(const SurfaceLayer &layer, const Camera &camera, ROI tile,

@@ -37,11 +37,7 @@ ChannelImage RenderChannelWithSurfaces(const Volume &volume, const TransferFunct
     // Orthographic pixel rays: the meshes are rasterized once for the frame and every
     // tile reads its hits from the raster (the same hits for either marcher).
     std::unique_ptr<PrimaryRaster> raster;
-    SurfaceLayer surfaces = layer;
-    if (layer.Active() && !(layer.raster && layer.raster->Matches(camera))) {
-        raster = layer.scene->Rasterize(camera);
-        surfaces.raster = raster.get();
-    }
+    const SurfaceLayer surfaces = WithRaster(layer, camera, &raster);
     // The fast marcher takes what it can (DVR through packets) and hands the rest back
     // with settings.reference set.
     if (!settings.reference) {

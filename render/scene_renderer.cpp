@@ -159,8 +159,8 @@ struct ViewSurfaces {
     // The layer of the next march, seen through `camera`.
     SurfaceLayer Next(const Camera &camera) {
         if (!Active()) return SurfaceLayer{};
-        if (!raster || !raster->Matches(camera)) raster = scene->Rasterize(camera);
-        SurfaceLayer s{scene, shown, raster.get()};
+        const SurfaceLayer s =
+            WithRaster(SurfaceLayer{scene, shown, raster.get()}, camera, &raster);
         shown = true;
         return s;
     }
