@@ -164,10 +164,11 @@ bool PrimaryRaster::Matches(const Camera &c) const {
 
 void PrimaryRaster::Crossings(ROI tile, TileCrossings *out) const {
     const size_t pixels = size_t(tile.Width()) * size_t(tile.Height());
-    out->fragments.clear();
-    out->fragmentPixels.clear();
-    out->start.assign(pixels + 1, 0);
-    out->crossings.clear();
+    out->count.assign(pixels, 0);
+    out->slots.resize(pixels * TileCrossings::kSlots);  // (only the counted ones are read)
+    out->overflow.clear();
+    out->overflowPixels.clear();
+    out->grouped = false;
     if (!valid_) return;
     // 1. Every fragment of the tile's bins, in raster order.
     for (int by = tile.y0 / kBinSize; by * kBinSize < tile.y1; ++by)
@@ -207,18 +208,29 @@ void PrimaryRaster::Crossings(ROI tile, TileCrossings *out) const {
                     RasterizeTriangle<__int128>(tri, region, tile, out);
             }
         }
-    // 2. Grouped by pixel: counts, their prefix sums, then each fragment to its pixel's
-    // next place (in raster order, so each pixel's crossings keep it).
-    const size_t n = out->fragments.size();
-    uint32_t *start = out->start.data();
-    for (size_t f = 0; f < n; ++f) ++start[out->fragmentPixels[f] + 1];
-    for (size_t i = 0; i < pixels; ++i) start[i + 1] += start[i];
-    out->crossings.resize(n);
-    // start[i] serves as pixel i's next place, then is moved back to pixel i's first.
-    for (size_t f = 0; f < n; ++f)
-        out->crossings[start[out->fragmentPixels[f]]++] = out->fragments[f];
-    for (size_t i = pixels; i > 0; --i) start[i] = start[i - 1];
-    start[0] = 0;
+    if (out->overflow.empty()) return;
+    // 2. Some pixel has more crossings than slots: every pixel's grouped in one buffer,
+    // its slots first, then its overflow in raster order.
+    out->start.resize(pixels + 1);
+    uint32_t place = 0;
+    for (size_t i = 0; i < pixels; ++i) {
+        out->start[i] = place;
+        place += out->count[i];
+    }
+    out->start[pixels] = place;
+    out->crossings.resize(place);
+    for (size_t i = 0; i < pixels; ++i) {
+        const size_t kept = std::min<size_t>(out->count[i], TileCrossings::kSlots);
+        std::copy_n(out->slots.data() + i * TileCrossings::kSlots, kept,
+                    out->crossings.data() + out->start[i]);
+    }
+    // Pixel i's overflow goes after its kSlots, in raster order.
+    std::vector<uint32_t> fill(pixels, uint32_t(TileCrossings::kSlots));
+    for (size_t k = 0; k < out->overflow.size(); ++k) {
+        const uint32_t i = out->overflowPixels[k];
+        out->crossings[out->start[i] + fill[i]++] = out->overflow[k];
+    }
+    out->grouped = true;
 }
 
 template <typename Int>
@@ -300,9 +312,8 @@ void PrimaryRaster::RasterizeTriangle(const Triangle &tri, ROI region, ROI tile,
                             n = geometric(mesh.positions[idx.x], mesh.positions[idx.y],
                                           mesh.positions[idx.z]);
                     }
-                    out->fragments.push_back(
-                        MeshCrossing{float(t), geometry, tri.primitive, u, wv, n});
-                    out->fragmentPixels.push_back(uint32_t(rowPixel + x));
+                    out->Add(uint32_t(rowPixel + x),
+                             MeshCrossing{float(t), geometry, tri.primitive, u, wv, n});
                 }
             }
             for (int k = 0; k < 3; ++k) e[k] -= dy[k] * kOne;

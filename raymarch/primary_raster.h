@@ -55,16 +55,36 @@ inline bool NormalCancels(const glm::vec3 &n) {
 
 // A tile's crossings grouped by pixel (PrimaryRaster::Crossings): pixel i = (y − y0)·w +
 // (x − x0) has Count(i) crossings from At(i), unsorted (the raster's order: the tile's
-// bins in row order, each bin's triangles in mesh order). One flat buffer instead of a
-// list per pixel: a tile's fragments are appended as they are rasterized, then grouped
-// by a counting sort on their pixel (stable, so each pixel keeps the raster's order).
+// bins in row order, each bin's triangles in mesh order). The raster writes each
+// crossing straight into its pixel's slots, kSlots of them per pixel (a closed surface
+// meets most rays twice); only a tile in which some pixel has more is grouped again
+// into one flat buffer (by a counting sort on the pixel: stable, so each pixel keeps
+// the raster's order).
 struct TileCrossings {
-    std::vector<uint32_t> start;           // pixel i: crossings[start[i] .. start[i + 1])
-    std::vector<MeshCrossing> crossings;   // grouped by pixel
-    std::vector<MeshCrossing> fragments;   // scratch: in raster order ...
-    std::vector<uint32_t> fragmentPixels;  // ... and the pixel of each
-    size_t Count(size_t pixel) const { return start[pixel + 1] - start[pixel]; }
-    MeshCrossing *At(size_t pixel) { return crossings.data() + start[pixel]; }
+    static constexpr size_t kSlots = 4;
+    std::vector<uint32_t> count;           // per pixel
+    std::vector<MeshCrossing> slots;       // pixel i: its first kSlots from slots[i·kSlots]
+    std::vector<MeshCrossing> overflow;    // the others, in raster order ...
+    std::vector<uint32_t> overflowPixels;  // ... and the pixel of each
+    // Where overflow is not empty: every pixel's crossings, grouped.
+    bool grouped = false;
+    std::vector<uint32_t> start;  // pixel i: crossings[start[i] .. start[i] + count[i])
+    std::vector<MeshCrossing> crossings;
+    size_t Count(size_t pixel) const { return count[pixel]; }
+    MeshCrossing *At(size_t pixel) {
+        return grouped ? crossings.data() + start[pixel] : slots.data() + pixel * kSlots;
+    }
+    // The raster's next crossing of pixel i.
+    void Add(uint32_t pixel, const MeshCrossing &c) {
+        uint32_t &n = count[pixel];
+        if (n < kSlots) {
+            slots[pixel * kSlots + n] = c;
+        } else {
+            overflow.push_back(c);
+            overflowPixels.push_back(pixel);
+        }
+        ++n;
+    }
 };
 
 // One mesh as the raster reads it: world-space positions, unit normals (null: the mesh
