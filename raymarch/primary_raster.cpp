@@ -170,7 +170,7 @@ void PrimaryRaster::Crossings(ROI tile, TileCrossings *out) const {
     out->overflowPixels.clear();
     out->grouped = false;
     if (!valid_) return;
-    // 1. Every fragment of the tile's bins, in raster order.
+    // 1. Every crossing of the tile's bins into its pixel's slots, in raster order.
     for (int by = tile.y0 / kBinSize; by * kBinSize < tile.y1; ++by)
         for (int bx = tile.x0 / kBinSize; bx * kBinSize < tile.x1; ++bx) {
             // The pixels of this bin that lie in the tile.

@@ -58,8 +58,8 @@ inline bool NormalCancels(const glm::vec3 &n) {
 // bins in row order, each bin's triangles in mesh order). The raster writes each
 // crossing straight into its pixel's slots, kSlots of them per pixel (a closed surface
 // meets most rays twice); only a tile in which some pixel has more is grouped again
-// into one flat buffer (by a counting sort on the pixel: stable, so each pixel keeps
-// the raster's order).
+// into one flat buffer, each pixel's slots followed by its other crossings in raster
+// order.
 struct TileCrossings {
     static constexpr size_t kSlots = 4;
     std::vector<uint32_t> count;           // per pixel
