@@ -76,31 +76,48 @@ struct LaneState {
     // MIP: −1 while the brightest sample's t (best) and colour wait (Packet::defer).
     HWY_ALIGN int32_t deferred[kLanes];
     int pixel[kLanes];  // index in the tile's queue, −1 for an idle lane
-    // Mesh surfaces: the ray's hits, the first not yet composited (LoadNextHit): its t
-    // (∞: none), premultiplied colour with the fog applied, and depth.
+    // Mesh surfaces: the ray's hits (hitCount of them), the first not yet composited
+    // (index nextHit) and the one after it, each in its planes (LoadHit): t (∞: none),
+    // premultiplied colour with the fog applied, and depth. With the second one at hand
+    // a lane moves on to it in SIMD; only a lane with more hits reads its list again.
     const SurfaceHits *hits[kLanes];
-    size_t nextHit[kLanes];
+    HWY_ALIGN int32_t nextHit[kLanes], hitCount[kLanes];
     HWY_ALIGN float tHit[kLanes];
     HWY_ALIGN float hitR[kLanes], hitG[kLanes], hitB[kLanes], hitA[kLanes], hitDepth[kLanes];
+    HWY_ALIGN float tHit1[kLanes];
+    HWY_ALIGN float hitR1[kLanes], hitG1[kLanes], hitB1[kLanes], hitA1[kLanes], hitDepth1[kLanes];
 };
 
-// Lane l's next hit (s.hits[l]->hits[s.nextHit[l]]) into its planes, as the reference's
-// CompositeSurfaceHits would composite it (fog included), or tHit = ∞ when none is left.
-void LoadNextHit(const MarchContext &ctx, LaneState &s, int l) {
-    const SurfaceHits *hits = s.hits[l];
-    if (!hits || s.nextHit[l] >= hits->hits.size()) {
-        s.tHit[l] = std::numeric_limits<float>::infinity();
+// Hit `index` of lane l's list into its planes (`second`: the planes of the hit after
+// the next), as the reference's CompositeSurfaceHits would composite it (fog included),
+// or t = ∞ where the list has no such hit.
+void LoadHit(const MarchContext &ctx, LaneState &s, int l, int32_t index, bool second) {
+    float *t = second ? s.tHit1 : s.tHit;
+    if (index >= s.hitCount[l]) {
+        t[l] = std::numeric_limits<float>::infinity();
         return;
     }
-    const SurfaceHit &h = hits->hits[s.nextHit[l]];
+    const SurfaceHit &h = s.hits[l]->hits[size_t(index)];
     glm::vec4 c = h.rgba;
     if (ctx.settings.fog > 0.0f) {
         const float fog = Fog(ctx, h.depth);
         c.r *= 1.0f - fog, c.g *= 1.0f - fog, c.b *= 1.0f - fog;
     }
-    s.tHit[l] = h.t;
-    s.hitR[l] = c.r, s.hitG[l] = c.g, s.hitB[l] = c.b, s.hitA[l] = c.a;
-    s.hitDepth[l] = h.depth;
+    t[l] = h.t;
+    if (second)
+        s.hitR1[l] = c.r, s.hitG1[l] = c.g, s.hitB1[l] = c.b, s.hitA1[l] = c.a,
+        s.hitDepth1[l] = h.depth;
+    else
+        s.hitR[l] = c.r, s.hitG[l] = c.g, s.hitB[l] = c.b, s.hitA[l] = c.a, s.hitDepth[l] = h.depth;
+}
+
+// Lane l's ray starts with `hits` (null: none): its first two into the planes.
+void StartHits(const MarchContext &ctx, LaneState &s, int l, const SurfaceHits *hits) {
+    s.hits[l] = hits;
+    s.nextHit[l] = 0;
+    s.hitCount[l] = hits ? int32_t(hits->hits.size()) : 0;
+    LoadHit(ctx, s, l, 0, false);
+    LoadHit(ctx, s, l, 1, true);
 }
 
 // The frame's constants as vectors.
@@ -381,19 +398,35 @@ struct Packet {
                                    depth);
             const MF stop = hn::And(due, hn::Ge(c3, c.earlyTermination));
             running = hn::AndNot(hn::RebindMask(di, stop), running);
-            // The others move on to their next hit, which may be due too.
+            // The others move on to their next hit, which may be due too: the second
+            // planes into the first, and where the list has more, its next into the second.
             const MF advance = hn::AndNot(stop, due);
-            uint8_t bits[8] = {};  // (StoreMaskBits writes (lanes + 7) / 8 of them)
-            hn::StoreMaskBits(df, advance, bits);
-            uint64_t m = 0;
-            std::memcpy(&m, bits, (hn::MaxLanes(df) + 7) / 8);
-            if (m == 0) return;
-            for (; m; m &= m - 1) {
-                const int l = __builtin_ctzll(m);
-                ++s.nextHit[l];
-                LoadNextHit(*f.march, s, l);
+            if (hn::AllFalse(df, advance)) return;
+            float *first[5] = {s.hitR, s.hitG, s.hitB, s.hitA, s.hitDepth};
+            const float *second[5] = {s.hitR1, s.hitG1, s.hitB1, s.hitA1, s.hitDepth1};
+            for (int k = 0; k < 5; ++k)
+                hn::Store(hn::IfThenElse(advance, hn::Load(df, second[k]), hn::Load(df, first[k])),
+                          df, first[k]);
+            const VF t1 = hn::Load(df, s.tHit1);
+            tHit = hn::IfThenElse(advance, t1, tHit);
+            hn::Store(tHit, df, s.tHit);
+            hn::Store(hn::IfThenElse(advance, inf, t1), df, s.tHit1);
+            const MI step = hn::RebindMask(di, advance);
+            const VI next =
+                hn::Add(hn::Load(di, s.nextHit), hn::IfThenElseZero(step, hn::Set(di, 1)));
+            hn::Store(next, di, s.nextHit);
+            const MI more =
+                hn::And(step, hn::Lt(hn::Add(next, hn::Set(di, 1)), hn::Load(di, s.hitCount)));
+            if (!hn::AllFalse(di, more)) {
+                uint8_t bits[8] = {};  // (StoreMaskBits writes (lanes + 7) / 8 of them)
+                hn::StoreMaskBits(di, more, bits);
+                uint64_t m = 0;
+                std::memcpy(&m, bits, (hn::MaxLanes(di) + 7) / 8);
+                for (; m; m &= m - 1) {
+                    const int l = __builtin_ctzll(m);
+                    LoadHit(*f.march, s, l, s.nextHit[l] + 1, true);
+                }
             }
-            tHit = hn::Load(df, s.tHit);
             due = hn::And(advance, hn::Lt(tHit, t));
         } while (!hn::AllFalse(df, due));
     }
@@ -757,7 +790,7 @@ PixelResult Finish(const PacketFrame &f, const LaneState &s, int l) {
         // Surfaces behind the last sample, unless the ray became opaque (IntegrateRay).
         if (s.hits[l] && px.rgba.a < f.march->settings.earlyTermination) {
             bool depthSet = px.depth != std::numeric_limits<float>::infinity();
-            size_t next = s.nextHit[l];
+            size_t next = size_t(s.nextHit[l]);
             CompositeSurfaceHits(s.hits[l], &next, std::numeric_limits<float>::infinity(), *f.march,
                                  &px.rgba, &px, &px.depth, &depthSet);
         }
@@ -795,9 +828,7 @@ bool StartRay(const PacketFrame &f, const TileQueue &queue,
         return false;
     }
     s.pixel[l] = q;
-    s.hits[l] = hits;
-    s.nextHit[l] = 0;
-    LoadNextHit(ctx, s, l);
+    StartHits(ctx, s, l, hits);
     s.ox[l] = r.oIndex.x, s.oy[l] = r.oIndex.y, s.oz[l] = r.oIndex.z;
     s.dx[l] = r.dIndex.x, s.dy[l] = r.dIndex.y, s.dz[l] = r.dIndex.z;
     s.wx[l] = ray.d.x, s.wy[l] = ray.d.y, s.wz[l] = ray.d.z;
@@ -833,9 +864,7 @@ void Refill(const PacketFrame &f, const TileQueue &queue, const std::vector<Surf
     }
     // Idle: no samples, and a harmless ray (its positions clamp into the volume).
     s.pixel[l] = -1;
-    s.hits[l] = nullptr;
-    s.nextHit[l] = 0;
-    s.tHit[l] = std::numeric_limits<float>::infinity();
+    StartHits(*f.march, s, l, nullptr);
     s.j[l] = s.n[l] = 0;
     s.ox[l] = s.oy[l] = s.oz[l] = s.dx[l] = s.dy[l] = s.dz[l] = 0.0f;
     s.wx[l] = s.wy[l] = s.wz[l] = 0.0f;
