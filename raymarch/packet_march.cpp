@@ -377,8 +377,10 @@ struct Packet {
     // at a time in SIMD: CompositeSurfaceHits's step (the reference's) lane for lane, the
     // same operations in the same order; a lane whose alpha reaches the early termination
     // stops. (Per lane in scalar code, with the packet stored and reloaded around it, this
-    // cost a third of the mesh's extra time in the benchmark frame.)
-    HWY_NOINLINE void CompositeHits(MF due, VF t) {
+    // cost a third of the mesh's extra time in the benchmark frame.) Inlined into the step:
+    // an out-of-line call takes the packet's address, and the step then keeps its vectors
+    // in memory, frames without meshes too (the DVR benchmark frame: 370 → 357 CPU ms).
+    FLUORAY_PACKET_INLINE void CompositeHits(MF due, VF t) {
         const DF df;
         const DI di;
         const VF alphaSurface = hn::Set(df, 0.05f);
