@@ -211,13 +211,12 @@ void PrimaryRaster::Crossings(ROI tile, TileCrossings *out) const {
     if (out->overflow.empty()) return;
     // 2. Some pixel has more crossings than slots: every pixel's grouped in one buffer,
     // its slots first, then its overflow in raster order.
-    out->start.resize(pixels + 1);
+    out->start.resize(pixels);
     uint32_t place = 0;
     for (size_t i = 0; i < pixels; ++i) {
         out->start[i] = place;
         place += out->count[i];
     }
-    out->start[pixels] = place;
     out->crossings.resize(place);
     for (size_t i = 0; i < pixels; ++i) {
         const size_t kept = std::min<size_t>(out->count[i], TileCrossings::kSlots);
