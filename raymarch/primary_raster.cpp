@@ -224,10 +224,10 @@ void PrimaryRaster::Crossings(ROI tile, TileCrossings *out) const {
                     out->crossings.data() + out->start[i]);
     }
     // Pixel i's overflow goes after its kSlots, in raster order.
-    std::vector<uint32_t> fill(pixels, uint32_t(TileCrossings::kSlots));
+    out->next.assign(pixels, uint32_t(TileCrossings::kSlots));
     for (size_t k = 0; k < out->overflow.size(); ++k) {
         const uint32_t i = out->overflowPixels[k];
-        out->crossings[out->start[i] + fill[i]++] = out->overflow[k];
+        out->crossings[out->start[i] + out->next[i]++] = out->overflow[k];
     }
     out->grouped = true;
 }
@@ -284,11 +284,14 @@ void PrimaryRaster::RasterizeTriangle(const Triangle &tri, ROI region, ROI tile,
     // The geometric normal, from the same float positions as a traced hit's: a mesh
     // without normals is shaded by it, one with normals where they cancel (rare, so
     // only then are the positions read).
-    auto geometric = [&](glm::vec3 q0, glm::vec3 q1, glm::vec3 q2) {
-        return glm::cross(q1 - q0, q2 - q0);
+    auto geometric = [&] {
+        return glm::cross(mesh.positions[idx.y] - mesh.positions[idx.x],
+                          mesh.positions[idx.z] - mesh.positions[idx.x]);
     };
     const glm::vec3 *shading = mesh.normals ? mesh.normals : mesh.positions;
     const glm::vec3 &s0 = shading[idx.x], &s1 = shading[idx.y], &s2 = shading[idx.z];
+    // Without normals, every crossing of the triangle has its geometric normal: made once.
+    const glm::vec3 flat = mesh.normals ? glm::vec3(0.0f) : geometric();
     const bool swapped = slot[1] != 1;
     const int w = tile.Width();
     for (int64_t y = y0; y <= y1; ++y) {
@@ -304,12 +307,10 @@ void PrimaryRaster::RasterizeTriangle(const Triangle &tri, ROI region, ROI tile,
                     const float u = float(swapped ? l[2] : l[1]), wv = float(swapped ? l[1] : l[2]);
                     glm::vec3 n;
                     if (!mesh.normals) {
-                        n = geometric(s0, s1, s2);
+                        n = flat;
                     } else {
                         n = InterpolatedNormal(s0, s1, s2, u, wv);
-                        if (NormalCancels(n))
-                            n = geometric(mesh.positions[idx.x], mesh.positions[idx.y],
-                                          mesh.positions[idx.z]);
+                        if (NormalCancels(n)) n = geometric();
                     }
                     out->Add(uint32_t(rowPixel + x),
                              MeshCrossing{float(t), geometry, tri.primitive, u, wv, n});

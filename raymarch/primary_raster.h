@@ -70,6 +70,7 @@ struct TileCrossings {
     bool grouped = false;
     std::vector<uint32_t> start;  // pixel i: crossings[start[i] .. start[i] + count[i])
     std::vector<MeshCrossing> crossings;
+    std::vector<uint32_t> next;  // scratch of the regrouping: each pixel's next place
     size_t Count(size_t pixel) const { return count[pixel]; }
     MeshCrossing *At(size_t pixel) {
         return grouped ? crossings.data() + start[pixel] : slots.data() + pixel * kSlots;
