@@ -37,10 +37,6 @@ Ray Camera::GenerateRay(double px, double py) const {
     return ray;
 }
 
-float Camera::Depth(glm::vec3 p) const {
-    return float(glm::dot(glm::dvec3(p) - position, forward));
-}
-
 namespace {
 // Rotation of v about unit axis k by angle (radians), Rodrigues' formula.
 glm::dvec3 Rotate(glm::dvec3 v, glm::dvec3 k, double angle) {

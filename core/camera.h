@@ -34,7 +34,8 @@ struct Camera {
     // (i + 0.5, j + 0.5). Direction is unit length.
     Ray GenerateRay(double px, double py) const;
     // Eye-space depth of a world point: distance along `forward` from the eye plane.
-    float Depth(glm::vec3 p) const;
+    // (Inline: the mesh raster's tiles ask it for every pixel with a hit.)
+    float Depth(glm::vec3 p) const { return float(glm::dot(glm::dvec3(p) - position, forward)); }
     double HalfWidth() const { return halfHeight * double(width) / double(height); }
 
     // Camera Public Members

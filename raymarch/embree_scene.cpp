@@ -94,14 +94,28 @@ void CollectFilter(const RTCFilterFunctionNArguments *args) {
 // scalar PowF, so the colour does not depend on how hits were batched). ShadeHit makes a
 // hit's normal and λ and leaves it pending; Finish computes the powers and colours.
 struct PendingShading {
-    std::vector<SurfaceHit *> hits;  // each with Kd and alpha in rgba until Finish
+    // The first `count` are pending, each with Kd and alpha in rgba until Finish.
+    std::vector<SurfaceHit *> hits;
     std::vector<float> lambda, power;
+    size_t count = 0;
 
-    void Clear() { hits.clear(), lambda.clear(); }
+    // Where ShadeHit puts the next pending hit. A caller makes room for as many hits as it
+    // may shade (Room), passes the cursor down, and takes the count back (Take): a local
+    // cursor stays in registers, where push_back on these thread-wide vectors loaded and
+    // stored their ends for every hit (a fifth of a raster tile's shading).
+    struct Cursor {
+        SurfaceHit **hit;
+        float *lambda;
+    };
+    Cursor Room(size_t n) {
+        if (hits.size() < count + n) hits.resize(count + n), lambda.resize(count + n);
+        return {hits.data() + count, lambda.data() + count};
+    }
+    void Take(const Cursor &c) { count = size_t(c.hit - hits.data()); }
 
     // Every pending hit's colour: max(λ·Kd + Ks·λ^shininess, Ka), premultiplied by alpha.
     void Finish(const EmbreeScene::Impl &impl) {
-        const size_t n = hits.size();
+        const size_t n = count;
         power.resize(n);
         // Runs of hits with the same shininess share one call (usually all of them).
         for (size_t i = 0; i < n;) {
@@ -122,7 +136,7 @@ struct PendingShading {
             const float a = kd.a;
             h.rgba = glm::vec4(rgb * a, a);
         }
-        Clear();
+        count = 0;
     }
 };
 
@@ -134,7 +148,7 @@ enum class NormalSource { Triangle, Crossing };
 // into h, pending in `pending` (occludeOnly: no colour, so nothing is left pending).
 template <NormalSource source>
 void ShadeHit(const GeometryData &g, const MeshCrossing &raw, glm::vec3 dir, bool occludeOnly,
-              SurfaceHit *h, PendingShading *pending) {
+              SurfaceHit *h, PendingShading::Cursor *pending) {
     h->t = raw.t;
     h->geometry = raw.geometry & 0x7fffffffu;
     glm::vec3 n = raw.ng;
@@ -164,8 +178,8 @@ void ShadeHit(const GeometryData &g, const MeshCrossing &raw, glm::vec3 dir, boo
         return;
     }
     h->rgba = kd;
-    pending->hits.push_back(h);
-    pending->lambda.push_back(std::fabs(cosine));
+    *pending->hit++ = h;
+    *pending->lambda++ = std::fabs(cosine);
 }
 
 // Sorts the n crossings h (in place), merges the twins of shared edges, then shades what
@@ -174,7 +188,7 @@ void ShadeHit(const GeometryData &g, const MeshCrossing &raw, glm::vec3 dir, boo
 template <NormalSource source>
 void FinishHits(const EmbreeScene::Impl &impl, const Ray &ray, const Camera &camera,
                 bool occludeOnly, MeshCrossing *h, size_t n, SurfaceHits *hits,
-                PendingShading *pending) {
+                PendingShading::Cursor *pending) {
     // Stable insertion sort: lists are short and Embree finds them nearly in order
     // (std::stable_sort would allocate a buffer per ray).
     for (size_t i = 1; i < n; ++i) {
@@ -328,8 +342,10 @@ void EmbreeScene::Trace(const Ray &ray, const Camera &camera, bool occludeOnly,
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(impl_->scene, &ctx.base, &rh);
     thread_local PendingShading pending;
+    PendingShading::Cursor cursor = pending.Room(raw.size());
     FinishHits<NormalSource::Triangle>(*impl_, ray, camera, occludeOnly, raw.data(), raw.size(),
-                                       hits, &pending);
+                                       hits, &cursor);
+    pending.Take(cursor);
     pending.Finish(*impl_);
 }
 
@@ -362,9 +378,13 @@ void EmbreeScene::Trace16(const Ray *rays, int count, const Camera &camera, bool
     }
     rtcIntersect16(valid, impl_->scene, &ctx.base, &rh);
     thread_local PendingShading pending;
+    size_t crossings = 0;
+    for (int i = 0; i < count; ++i) crossings += raw[i].size();
+    PendingShading::Cursor cursor = pending.Room(crossings);
     for (int i = 0; i < count; ++i)
         FinishHits<NormalSource::Triangle>(*impl_, rays[i], camera, occludeOnly, raw[i].data(),
-                                           raw[i].size(), &hits[i], &pending);
+                                           raw[i].size(), &hits[i], &cursor);
+    pending.Take(cursor);
     pending.Finish(*impl_);
 }
 
@@ -387,6 +407,9 @@ void EmbreeScene::FinishTile(const PrimaryRaster &raster, const Camera &camera, 
     thread_local PendingShading pending;
     thread_local std::vector<glm::dvec3> columnOrigins;
     raster.Crossings(tile, &crossings);
+    size_t total = 0;
+    for (size_t i = 0; i < size_t(w) * size_t(tile.Height()); ++i) total += crossings.Count(i);
+    PendingShading::Cursor cursor = pending.Room(total);
     // The pixel rays, as Camera::GenerateRay makes them for an orthographic camera (the
     // raster's only kind): origin position + right·sx + down·sy, summed in that order,
     // with position + right·sx made once per column and down·sy once per row instead of
@@ -411,9 +434,10 @@ void EmbreeScene::FinishTile(const PrimaryRaster &raster, const Camera &camera, 
             if (n == 0) continue;
             ray.o = glm::vec3(columnOrigins[size_t(x - tile.x0)] + rowOffset);
             FinishHits<NormalSource::Crossing>(*impl_, ray, camera, occludeOnly, crossings.At(i), n,
-                                               &out, &pending);
+                                               &out, &cursor);
         }
     }
+    pending.Take(cursor);
     pending.Finish(*impl_);
 }
 
