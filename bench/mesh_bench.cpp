@@ -17,6 +17,7 @@
 // Tool mode (the docs picture, docs/meshes.md): an isosurface of a blurred channel,
 //   mesh_bench --isosurface IN CHANNEL SIGMA_VOXELS LEVEL_FRACTION OUT.obj
 // level = LEVEL_FRACTION × the blurred channel's maximum.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -113,6 +114,51 @@ void BM_Frame(benchmark::State &state, Frame frame, int threads) {
         (ProcessCpuSeconds() - cpu0) / double(state.iterations()) * 1e3;
     state.counters["triangles"] = meshes ? double(meshes->TriangleCount()) : 0.0;
     state.counters["peak_rss_MB"] = double(PeakRssBytes()) / (1024.0 * 1024.0);
+    SetThreadCount(0);
+}
+
+// The number, made robust against a shared machine's drift: each iteration renders
+// the fast frame and then the same frame with the mesh, back to back, so both see the
+// same load; extra_pct is the median over the pairs of (with mesh / without − 1)·100, by
+// wall time, and cpu_extra_pct the same by the CPU time of all threads. fast_ms and
+// mesh_ms are the medians of the frames themselves.
+//   mesh_bench --benchmark_filter=mesh-extra --benchmark_min_time=10
+void BM_MeshExtra(benchmark::State &state, int threads) {
+    const Volume &vol = BenchVolume();
+    const EmbreeScene &scene = BenchScene();
+    SetThreadCount(threads);
+    const TransferFunction tf = BenchTransferFunction(RenderMode::Dvr);
+    const MarchSettings ms = BenchMarchSettings(RenderMode::Dvr);
+    const Camera cam = BenchCamera(vol, Projection::Orthographic, gImage, gImage);
+    std::vector<double> fast, mesh, extra, cpuExtra;
+    // One frame: its wall and CPU seconds.
+    auto frame = [&](bool withMesh) {
+        const auto start = std::chrono::steady_clock::now();
+        const double cpu0 = ProcessCpuSeconds();
+        ChannelImage img = withMesh ? RenderChannelWithSurfaces(vol, tf, ms, cam, {&scene, false})
+                                    : RenderChannel(vol, tf, ms, cam);
+        benchmark::DoNotOptimize(img.image.rgba.data());
+        return std::pair<double, double>(
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+            ProcessCpuSeconds() - cpu0);
+    };
+    for (auto _ : state) {
+        const auto [wallFast, cpuFast] = frame(false);
+        const auto [wallMesh, cpuMesh] = frame(true);
+        fast.push_back(wallFast), mesh.push_back(wallMesh);
+        extra.push_back(wallMesh / wallFast - 1.0);
+        cpuExtra.push_back(cpuMesh / cpuFast - 1.0);
+    }
+    auto median = [](std::vector<double> v) {
+        std::sort(v.begin(), v.end());
+        const size_t n = v.size();
+        return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+    };
+    state.counters["fast_ms"] = median(fast) * 1e3;
+    state.counters["mesh_ms"] = median(mesh) * 1e3;
+    state.counters["extra_pct"] = median(extra) * 100.0;
+    state.counters["cpu_extra_pct"] = median(cpuExtra) * 100.0;
+    state.counters["pairs"] = double(extra.size());
     SetThreadCount(0);
 }
 
@@ -234,6 +280,10 @@ int main(int argc, char **argv) {
                                      frame, threads)
             ->Unit(benchmark::kMillisecond)
             ->UseRealTime();
+    benchmark::RegisterBenchmark((std::string("Dvr/mesh-extra/") + vol + t).c_str(), BM_MeshExtra,
+                                 threads)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
     benchmark::Initialize(&argc, argv);
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
