@@ -9,7 +9,9 @@
 // (raymarch/surface_render.h: hits composited into the integral; the BVH is built once,
 // outside the timed frames; the raster is part of every frame), and the fast frame with
 // the mesh traced instead of rasterized (fast+mesh-traced). cpu_ms_per_frame is the CPU
-// time of all threads, less stretched by a busy machine than the wall time.
+// time of all threads, less stretched by a busy machine than the wall time. Dvr/mesh-extra
+// gives the number, the mesh's extra time, from the two fast frames rendered in
+// pairs (BM_MeshExtra).
 //
 //   build-bench/mesh_bench --benchmark_min_time=1
 //   FLUORAY_BENCH_SIZE=256x256x64 FLUORAY_BENCH_IMAGE=512 build-bench/mesh_bench
