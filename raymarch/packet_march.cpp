@@ -790,7 +790,8 @@ PixelResult Finish(const PacketFrame &f, const LaneState &s, int l) {
     if constexpr (kDvr) {
         px.depth = s.depth[l];
         // Surfaces behind the last sample, unless the ray became opaque (IntegrateRay).
-        if (s.hits[l] && px.rgba.a < f.march->settings.earlyTermination) {
+        // (Only a lane with hits left calls the reference's step: most have none by now.)
+        if (s.nextHit[l] < s.hitCount[l] && px.rgba.a < f.march->settings.earlyTermination) {
             bool depthSet = px.depth != std::numeric_limits<float>::infinity();
             size_t next = size_t(s.nextHit[l]);
             CompositeSurfaceHits(s.hits[l], &next, std::numeric_limits<float>::infinity(), *f.march,
