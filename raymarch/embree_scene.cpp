@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "core/math.h"
+#include "core/target_clones.h"
 #include "raymarch/pow_simd.h"
 
 namespace fluoray {
@@ -114,7 +115,7 @@ struct PendingShading {
     void Take(const Cursor &c) { count = size_t(c.hit - hits.data()); }
 
     // Every pending hit's colour: max(λ·Kd + Ks·λ^shininess, Ka), premultiplied by alpha.
-    void Finish(const EmbreeScene::Impl &impl) {
+    FLUORAY_TARGET_CLONES void Finish(const EmbreeScene::Impl &impl) {
         const size_t n = count;
         power.resize(n);
         // Runs of hits with the same shininess share one call (usually all of them).
@@ -147,8 +148,9 @@ enum class NormalSource { Triangle, Crossing };
 // The first half of one hit's shading: the two-sided headlight's normal and λ = |n·d|,
 // into h, pending in `pending` (occludeOnly: no colour, so nothing is left pending).
 template <NormalSource source>
-void ShadeHit(const GeometryData &g, const MeshCrossing &raw, glm::vec3 dir, bool occludeOnly,
-              SurfaceHit *h, PendingShading::Cursor *pending) {
+FLUORAY_ALWAYS_INLINE inline void ShadeHit(const GeometryData &g, const MeshCrossing &raw,
+                                           glm::vec3 dir, bool occludeOnly, SurfaceHit *h,
+                                           PendingShading::Cursor *pending) {
     h->t = raw.t;
     h->geometry = raw.geometry & 0x7fffffffu;
     glm::vec3 n = raw.ng;
@@ -185,10 +187,12 @@ void ShadeHit(const GeometryData &g, const MeshCrossing &raw, glm::vec3 dir, boo
 // Sorts the n crossings h (in place), merges the twins of shared edges, then shades what
 // is left (shading a twin that the merge drops would be wasted; the colours are made by
 // pending->Finish) and fills depths.
+// (Always inline, as ShadeHit: into each clone of FinishTile, core/target_clones.h.)
 template <NormalSource source>
-void FinishHits(const EmbreeScene::Impl &impl, const Ray &ray, const Camera &camera,
-                bool occludeOnly, MeshCrossing *h, size_t n, SurfaceHits *hits,
-                PendingShading::Cursor *pending) {
+FLUORAY_ALWAYS_INLINE inline void FinishHits(const EmbreeScene::Impl &impl, const Ray &ray,
+                                             const Camera &camera, bool occludeOnly,
+                                             MeshCrossing *h, size_t n, SurfaceHits *hits,
+                                             PendingShading::Cursor *pending) {
     // Stable insertion sort: lists are short and Embree finds them nearly in order
     // (std::stable_sort would allocate a buffer per ray).
     for (size_t i = 1; i < n; ++i) {
@@ -400,8 +404,9 @@ std::unique_ptr<PrimaryRaster> EmbreeScene::Rasterize(const Camera &camera) cons
     return raster;
 }
 
-void EmbreeScene::FinishTile(const PrimaryRaster &raster, const Camera &camera, ROI tile,
-                             bool occludeOnly, std::vector<SurfaceHits> *hits) const {
+FLUORAY_TARGET_CLONES void EmbreeScene::FinishTile(const PrimaryRaster &raster,
+                                                   const Camera &camera, ROI tile, bool occludeOnly,
+                                                   std::vector<SurfaceHits> *hits) const {
     const int w = tile.Width();
     thread_local TileCrossings crossings;
     thread_local PendingShading pending;

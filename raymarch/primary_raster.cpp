@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "core/parallel.h"
+#include "core/target_clones.h"
 
 namespace fluoray {
 
@@ -24,7 +25,8 @@ constexpr double kMaxPixels = double(int64_t(1) << 40);
 
 // Pixel indices whose centres lie in [lo, hi] (fixed point): [first, last]. (C++20's
 // >> on a negative value is the floor division by 2^kFractionBits.)
-void CentreRange(int64_t lo, int64_t hi, int64_t *first, int64_t *last) {
+FLUORAY_ALWAYS_INLINE inline void CentreRange(int64_t lo, int64_t hi, int64_t *first,
+                                              int64_t *last) {
     *first = (lo - kHalf + kOne - 1) >> kFractionBits;
     *last = (hi - kHalf) >> kFractionBits;
 }
@@ -52,7 +54,7 @@ PrimaryRaster::PrimaryRaster(const std::vector<RasterMesh> &meshes, const Camera
         const int64_t chunk = 1 << 16;
         const int64_t chunks = (int64_t(mesh.vertexCount) + chunk - 1) / chunk;
         std::vector<char> ok(size_t(chunks), 1), small(size_t(chunks), 1);
-        ParallelFor(chunks, [&](int64_t c) {
+        ParallelFor(chunks, [&](int64_t c) FLUORAY_TARGET_CLONES {
             const size_t end = std::min(mesh.vertexCount, size_t((c + 1) * chunk));
             for (size_t i = size_t(c * chunk); i < end; ++i) {
                 const glm::dvec3 q = glm::dvec3(mesh.positions[i]) - camera.position;
@@ -90,7 +92,7 @@ PrimaryRaster::PrimaryRaster(const std::vector<RasterMesh> &meshes, const Camera
     struct BinRange {
         int16_t x0, x1, y0, y1;  // inclusive; x0 > x1: no pixel centre
     };
-    auto binRange = [&](const Vertex *v, glm::uvec3 t) {
+    auto binRange = [&](const Vertex *v, glm::uvec3 t) FLUORAY_ALWAYS_INLINE {
         const Vertex &a = v[t.x], &b = v[t.y], &d = v[t.z];
         int64_t x0, x1, y0, y1;
         CentreRange(std::min({a.x, b.x, d.x}), std::max({a.x, b.x, d.x}), &x0, &x1);
@@ -115,7 +117,7 @@ PrimaryRaster::PrimaryRaster(const std::vector<RasterMesh> &meshes, const Camera
         meshStart[m + 1] = meshStart[m] + meshes_[m].triangleCount;
     const size_t total = meshStart.back();
     const int64_t slices = std::clamp<int64_t>(int64_t(total >> 16), 1, 16);
-    auto forSlice = [&](int64_t k, bool makeRanges, auto &&body) {
+    auto forSlice = [&](int64_t k, bool makeRanges, auto &&body) FLUORAY_ALWAYS_INLINE {
         const size_t g0 = total * size_t(k) / size_t(slices);
         const size_t g1 = total * size_t(k + 1) / size_t(slices);
         for (size_t m = 0; m < meshes_.size(); ++m) {
@@ -132,9 +134,9 @@ PrimaryRaster::PrimaryRaster(const std::vector<RasterMesh> &meshes, const Camera
         }
     };
     std::vector<uint32_t> counts(size_t(slices) * bins, 0);
-    ParallelFor(slices, [&](int64_t k) {
+    ParallelFor(slices, [&](int64_t k) FLUORAY_TARGET_CLONES {
         uint32_t *c = &counts[size_t(k) * bins];
-        forSlice(k, true, [&](size_t bin, Triangle) { ++c[bin]; });
+        forSlice(k, true, [&](size_t bin, Triangle) FLUORAY_ALWAYS_INLINE { ++c[bin]; });
     });
     // counts[k·bins + b] becomes slice k's first place in bin b.
     binStart_.assign(bins + 1, 0);
@@ -149,9 +151,11 @@ PrimaryRaster::PrimaryRaster(const std::vector<RasterMesh> &meshes, const Camera
     }
     binStart_[bins] = place;
     binTriangles_ = std::make_unique_for_overwrite<Triangle[]>(place);  // every entry written
-    ParallelFor(slices, [&](int64_t k) {
+    ParallelFor(slices, [&](int64_t k) FLUORAY_TARGET_CLONES {
         uint32_t *next = &counts[size_t(k) * bins];
-        forSlice(k, false, [&](size_t bin, Triangle t) { binTriangles_[next[bin]++] = t; });
+        forSlice(k, false, [&](size_t bin, Triangle t) FLUORAY_ALWAYS_INLINE {
+            binTriangles_[next[bin]++] = t;
+        });
     });
 }
 
@@ -162,7 +166,7 @@ bool PrimaryRaster::Matches(const Camera &c) const {
            c.forward == r.forward && c.halfHeight == r.halfHeight;
 }
 
-void PrimaryRaster::Crossings(ROI tile, TileCrossings *out) const {
+FLUORAY_TARGET_CLONES void PrimaryRaster::Crossings(ROI tile, TileCrossings *out) const {
     const size_t pixels = size_t(tile.Width()) * size_t(tile.Height());
     out->count.assign(pixels, 0);
     out->slots.resize(pixels * TileCrossings::kSlots);  // (only the counted ones are read)

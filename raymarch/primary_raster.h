@@ -134,8 +134,10 @@ class PrimaryRaster {
     struct Triangle {
         uint32_t mesh, primitive;
     };
+    // (Always inline: into each clone of Crossings, core/target_clones.h.)
     template <typename Int>
-    void RasterizeTriangle(const Triangle &tri, ROI region, ROI tile, TileCrossings *out) const;
+    [[gnu::always_inline]] inline void RasterizeTriangle(const Triangle &tri, ROI region, ROI tile,
+                                                         TileCrossings *out) const;
 
     Camera camera_;
     bool valid_ = true;
