@@ -2,11 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdlib>
+#include <cstring>
 #include <memory>
 
 #include "core/parallel.h"
 #include "core/target_clones.h"
+#include "raymarch/raster_build.h"
 
 namespace fluoray {
 
@@ -40,11 +43,23 @@ PrimaryRaster::PrimaryRaster(const std::vector<RasterMesh> &meshes, const Camera
         return;
     }
     // 1. Every vertex into pixel space once (shared vertices, identical positions: the
-    // same fixed-point coordinates for every triangle that uses them).
+    // same fixed-point coordinates for every triangle that uses them), in SIMD
+    // (raster_build.h: the same double operations).
     const double sx = 0.5 * camera.width / camera.HalfWidth();
     const double sy = 0.5 * camera.height / camera.halfHeight;
     vertices_.resize(meshes_.size());
     bool inRange = true;
+    static_assert(sizeof(glm::vec3) == 3 * sizeof(float));
+    static_assert(sizeof(Vertex) == 3 * sizeof(int64_t) && offsetof(Vertex, y) == sizeof(int64_t));
+    Projection2D projection{};
+    for (int k = 0; k < 3; ++k) {
+        projection.position[k] = camera.position[k], projection.right[k] = camera.right[k];
+        projection.down[k] = camera.down[k], projection.forward[k] = camera.forward[k];
+    }
+    projection.scaleX = sx, projection.scaleY = sy;
+    projection.centreX = 0.5 * camera.width, projection.centreY = 0.5 * camera.height;
+    projection.one = double(kOne);
+    projection.maxPixels = kMaxPixels, projection.int64Range = kInt64Range;
     for (size_t m = 0; m < meshes_.size(); ++m) {
         const RasterMesh &mesh = meshes_[m];
         // (Not zeroed first: every entry is written, and a view with any vertex out of
@@ -56,7 +71,14 @@ PrimaryRaster::PrimaryRaster(const std::vector<RasterMesh> &meshes, const Camera
         std::vector<char> ok(size_t(chunks), 1), small(size_t(chunks), 1);
         ParallelFor(chunks, [&](int64_t c) FLUORAY_TARGET_CLONES {
             const size_t end = std::min(mesh.vertexCount, size_t((c + 1) * chunk));
-            for (size_t i = size_t(c * chunk); i < end; ++i) {
+            // Most in SIMD, the last few (under a vector's length) in scalar code.
+            bool inside = true, near = true;
+            const size_t done = ProjectVertices(
+                &mesh.positions[size_t(c * chunk)].x, end - size_t(c * chunk), projection,
+                reinterpret_cast<int64_t *>(out + c * chunk), &inside, &near);
+            if (!inside) ok[size_t(c)] = 0;
+            if (!near) small[size_t(c)] = 0;
+            for (size_t i = size_t(c * chunk) + done; i < end; ++i) {
                 const glm::dvec3 q = glm::dvec3(mesh.positions[i]) - camera.position;
                 const double x = (glm::dot(q, camera.right) * sx + 0.5 * camera.width);
                 const double y = (glm::dot(q, camera.down) * sy + 0.5 * camera.height);
@@ -81,7 +103,7 @@ PrimaryRaster::PrimaryRaster(const std::vector<RasterMesh> &meshes, const Camera
              int64_t(camera.height) * kOne < kInt64Range;
 
     // 2. Bin every triangle into the bins its pixel centres fall in: counts (each
-    // triangle's bin range made and kept on the way), then the triangles by bin.
+    // triangle's bin range made in SIMD and kept on the way), then the triangles by bin.
     binsX_ = (camera.width + kBinSize - 1) / kBinSize;
     binsY_ = (camera.height + kBinSize - 1) / kBinSize;
     // (16-bit bin coordinates: half the bytes to write and read again of 32-bit ones.)
@@ -104,9 +126,19 @@ PrimaryRaster::PrimaryRaster(const std::vector<RasterMesh> &meshes, const Camera
         return BinRange{int16_t(x0 / kBinSize), int16_t(x1 / kBinSize), int16_t(y0 / kBinSize),
                         int16_t(y1 / kBinSize)};
     };
-    std::vector<std::unique_ptr<BinRange[]>> ranges(meshes_.size());  // every entry written
+    // The ranges as TriangleBins packs them (raster_build.h: BinRange's bytes).
+    static_assert(sizeof(BinRange) == sizeof(uint64_t));
+    auto unpack = [](uint64_t packed) FLUORAY_ALWAYS_INLINE {
+        BinRange r;
+        std::memcpy(&r, &packed, sizeof r);
+        return r;
+    };
+    std::vector<std::unique_ptr<uint64_t[]>> ranges(meshes_.size());  // every entry written
     for (size_t m = 0; m < meshes_.size(); ++m)
-        ranges[m] = std::make_unique_for_overwrite<BinRange[]>(meshes_[m].triangleCount);
+        ranges[m] = std::make_unique_for_overwrite<uint64_t[]>(meshes_[m].triangleCount);
+    // TriangleBins reads the triangles' indices and the vertices' x, y as arrays.
+    static_assert(sizeof(glm::uvec3) == 3 * sizeof(uint32_t));
+    const BinGrid grid{kOne, kHalf, camera.width - 1, camera.height - 1};
     // Counts and fill in parallel over K slices of the triangles (in mesh order): slice
     // k's triangles of bin b go after those of slices < k, so every bin lists its
     // triangles in mesh order whatever the thread count. The count pass makes the bin
@@ -117,6 +149,7 @@ PrimaryRaster::PrimaryRaster(const std::vector<RasterMesh> &meshes, const Camera
         meshStart[m + 1] = meshStart[m] + meshes_[m].triangleCount;
     const size_t total = meshStart.back();
     const int64_t slices = std::clamp<int64_t>(int64_t(total >> 16), 1, 16);
+    const size_t binsX = size_t(binsX_);  // (a local: the uint32 counts may alias an int member)
     auto forSlice = [&](int64_t k, bool makeRanges, auto &&body) FLUORAY_ALWAYS_INLINE {
         const size_t g0 = total * size_t(k) / size_t(slices);
         const size_t g1 = total * size_t(k + 1) / size_t(slices);
@@ -124,12 +157,27 @@ PrimaryRaster::PrimaryRaster(const std::vector<RasterMesh> &meshes, const Camera
             const size_t i0 = std::max(g0, meshStart[m]) - meshStart[m];
             const size_t i1 = std::min(g1, meshStart[m + 1]);
             const Vertex *v = vertices_[m].get();
+            if (makeRanges && i0 + meshStart[m] < i1) {
+                // Most in SIMD, the last few (under a vector's length) in scalar code.
+                const size_t n = i1 - meshStart[m] - i0;
+                const size_t done =
+                    TriangleBins(reinterpret_cast<const uint32_t *>(meshes_[m].triangles + i0), n,
+                                 reinterpret_cast<const int64_t *>(v), grid, &ranges[m][i0]);
+                for (size_t i = i0 + done; i < i0 + n; ++i) {
+                    const BinRange r = binRange(v, meshes_[m].triangles[i]);
+                    std::memcpy(&ranges[m][i], &r, sizeof r);
+                }
+            }
             for (size_t i = i0; i + meshStart[m] < i1; ++i) {
-                if (makeRanges) ranges[m][i] = binRange(v, meshes_[m].triangles[i]);
-                const BinRange &r = ranges[m][i];
+                const BinRange r = unpack(ranges[m][i]);
+                const Triangle t{uint32_t(m), uint32_t(i)};
+                // Most triangles lie in one bin: that case without the loops' branches.
+                if (r.x0 == r.x1 && r.y0 == r.y1) {
+                    body(size_t(r.y0) * binsX + size_t(r.x0), t);
+                    continue;
+                }
                 for (int by = r.y0; by <= r.y1; ++by)
-                    for (int bx = r.x0; bx <= r.x1; ++bx)
-                        body(size_t(by) * binsX_ + bx, Triangle{uint32_t(m), uint32_t(i)});
+                    for (int bx = r.x0; bx <= r.x1; ++bx) body(size_t(by) * binsX + size_t(bx), t);
             }
         }
     };

@@ -1,0 +1,51 @@
+// The SIMD kernels of PrimaryRaster's per-frame build (primary_raster.h), Highway's, over
+// many vertices or triangles at once: ProjectVertices puts vertices into the image's fixed
+// point, TriangleBins finds the 16×16-pixel bins of triangles' boxes of pixel centres.
+// They give exactly what the scalar code gives (the same IEEE double operations in the
+// same order, no contraction, then integers), on every target. In the benchmark frame
+// (1,000,000 triangles, 1024², 2 threads) they took the projection from 2.1 to 0.5 ms and
+// the count pass from 5.3 to 3.7 ms (bench/README.md, session 8).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace fluoray {
+
+// An orthographic camera's projection onto the image: pixel x = (q·right)·scaleX +
+// centreX with q = p − position (y likewise with down), depth t = q·forward, and fixed
+// point with `one` per pixel.
+struct Projection2D {
+    double position[3], right[3], down[3], forward[3];
+    double scaleX, scaleY, centreX, centreY, one;
+    double maxPixels;    // a vertex farther out (|x| or |y|, pixels) is out of range
+    int64_t int64Range;  // bound of |fixed point| for int64 edge functions
+};
+
+// For vertices i < n (positions[3i .. 3i + 2]): out[3i], out[3i + 1] = the fixed-point
+// x and y (rounded half away from zero), out[3i + 2] = the double t's bits, by the same
+// double operations as PrimaryRaster's scalar projection. *inRange: every vertex within
+// maxPixels; *small: every fixed-point coordinate within int64Range (for those done).
+// Does the first multiple of the vector length; returns how many.
+size_t ProjectVertices(const float *positions, size_t n, const Projection2D &projection,
+                       int64_t *out, bool *inRange, bool *small);
+
+// The image's pixel centres in fixed point: pixel i's centre at i·one + half; the last
+// pixel index in x and y.
+struct BinGrid {
+    int64_t one, half, lastX, lastY;
+};
+
+// A triangle with no pixel centre in the image: PrimaryRaster's empty BinRange
+// {x0 = 1, x1 = 0, y0 = 1, y1 = 0} as packed below.
+constexpr uint64_t kEmptyBins = 0x0000000100000001ull;
+
+// For triangles i < n (vertex indices triangles[3i .. 3i + 2]; vertex k's fixed-point x
+// and y at vertices[3k] and vertices[3k + 1]): out[i] = the bins x0, x1, y0, y1 of its
+// box's pixel centres clamped to the image, as four int16 from the low bits up, or
+// kEmptyBins. Does the first multiple of the vector length; returns how many (the caller
+// does the rest).
+size_t TriangleBins(const uint32_t *triangles, size_t n, const int64_t *vertices,
+                    const BinGrid &grid, uint64_t *out);
+
+}  // namespace fluoray
