@@ -1,6 +1,7 @@
 #include "raymarch/primary_raster.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstddef>
 #include <cstdlib>
@@ -126,8 +127,10 @@ PrimaryRaster::PrimaryRaster(const std::vector<RasterMesh> &meshes, const Camera
         return BinRange{int16_t(x0 / kBinSize), int16_t(x1 / kBinSize), int16_t(y0 / kBinSize),
                         int16_t(y1 / kBinSize)};
     };
-    // The ranges as TriangleBins packs them (raster_build.h: BinRange's bytes).
-    static_assert(sizeof(BinRange) == sizeof(uint64_t));
+    // The ranges as TriangleBins packs them (raster_build.h: BinRange's bytes, x0 in the
+    // low bits).
+    static_assert(sizeof(BinRange) == sizeof(uint64_t) &&
+                  std::endian::native == std::endian::little);
     auto unpack = [](uint64_t packed) FLUORAY_ALWAYS_INLINE {
         BinRange r;
         std::memcpy(&r, &packed, sizeof r);
