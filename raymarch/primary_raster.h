@@ -27,6 +27,7 @@
 
 #include "core/camera.h"
 #include "core/image.h"
+#include "core/target_clones.h"
 
 namespace fluoray {
 
@@ -136,8 +137,8 @@ class PrimaryRaster {
     };
     // (Always inline: into each clone of Crossings, core/target_clones.h.)
     template <typename Int>
-    [[gnu::always_inline]] inline void RasterizeTriangle(const Triangle &tri, ROI region, ROI tile,
-                                                         TileCrossings *out) const;
+    FLUORAY_ALWAYS_INLINE inline void RasterizeTriangle(const Triangle &tri, ROI region, ROI tile,
+                                                        TileCrossings *out) const;
 
     Camera camera_;
     bool valid_ = true;

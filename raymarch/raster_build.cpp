@@ -1,5 +1,5 @@
-// Highway kernel of raster_build.h, compiled once per target by foreach_target and picked
-// at run time by HWY_DYNAMIC_DISPATCH.
+// The Highway kernels of raster_build.h, compiled once per target by foreach_target and
+// picked at run time by HWY_DYNAMIC_DISPATCH.
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "raymarch/raster_build.cpp"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
