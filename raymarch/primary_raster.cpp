@@ -29,9 +29,12 @@ constexpr double kMaxPixels = double(int64_t(1) << 40);
 
 // Pixel indices whose centres lie in [lo, hi] (fixed point): [first, last]. (C++20's
 // >> on a negative value is the floor division by 2^kFractionBits.)
+FLUORAY_ALWAYS_INLINE inline int64_t FirstCentre(int64_t lo) {
+    return (lo - kHalf + kOne - 1) >> kFractionBits;
+}
 FLUORAY_ALWAYS_INLINE inline void CentreRange(int64_t lo, int64_t hi, int64_t *first,
                                               int64_t *last) {
-    *first = (lo - kHalf + kOne - 1) >> kFractionBits;
+    *first = FirstCentre(lo);
     *last = (hi - kHalf) >> kFractionBits;
 }
 
@@ -39,7 +42,9 @@ FLUORAY_ALWAYS_INLINE inline void CentreRange(int64_t lo, int64_t hi, int64_t *f
 
 PrimaryRaster::PrimaryRaster(const std::vector<RasterMesh> &meshes, const Camera &camera)
     : camera_(camera), meshes_(meshes) {
-    if (!Supports(camera) || camera.width <= 0 || camera.height <= 0) {
+    // (16-bit mesh numbers in the bins' entries.)
+    if (!Supports(camera) || camera.width <= 0 || camera.height <= 0 ||
+        meshes.size() > UINT16_MAX) {
         valid_ = false;
         return;
     }
@@ -103,8 +108,10 @@ PrimaryRaster::PrimaryRaster(const std::vector<RasterMesh> &meshes, const Camera
     small_ = small_ && int64_t(camera.width) * kOne < kInt64Range &&
              int64_t(camera.height) * kOne < kInt64Range;
 
-    // 2. Bin every triangle into the bins its pixel centres fall in: counts (each
-    // triangle's bin range made in SIMD and kept on the way), then the triangles by bin.
+    // 2. Bin every triangle into the bins its covered pixel centres fall in (a small
+    // triangle, raster_build.h) or its box's centres fall in (a larger one): counts (each
+    // triangle's bins and coverage made in SIMD and kept on the way), then the triangles
+    // by bin.
     binsX_ = (camera.width + kBinSize - 1) / kBinSize;
     binsY_ = (camera.height + kBinSize - 1) / kBinSize;
     // (16-bit bin coordinates: half the bytes to write and read again of 32-bit ones.)
@@ -113,22 +120,10 @@ PrimaryRaster::PrimaryRaster(const std::vector<RasterMesh> &meshes, const Camera
         return;
     }
     struct BinRange {
-        int16_t x0, x1, y0, y1;  // inclusive; x0 > x1: no pixel centre
+        int16_t x0, x1, y0, y1;  // inclusive; x0 > x1: listed in no bin
     };
-    auto binRange = [&](const Vertex *v, glm::uvec3 t) FLUORAY_ALWAYS_INLINE {
-        const Vertex &a = v[t.x], &b = v[t.y], &d = v[t.z];
-        int64_t x0, x1, y0, y1;
-        CentreRange(std::min({a.x, b.x, d.x}), std::max({a.x, b.x, d.x}), &x0, &x1);
-        CentreRange(std::min({a.y, b.y, d.y}), std::max({a.y, b.y, d.y}), &y0, &y1);
-        x0 = std::max<int64_t>(x0, 0), y0 = std::max<int64_t>(y0, 0);
-        x1 = std::min<int64_t>(x1, camera.width - 1);
-        y1 = std::min<int64_t>(y1, camera.height - 1);
-        if (x0 > x1 || y0 > y1) return BinRange{1, 0, 1, 0};
-        return BinRange{int16_t(x0 / kBinSize), int16_t(x1 / kBinSize), int16_t(y0 / kBinSize),
-                        int16_t(y1 / kBinSize)};
-    };
-    // The ranges as TriangleBins packs them (raster_build.h: BinRange's bytes, x0 in the
-    // low bits).
+    // The ranges as TriangleCoverage packs them (raster_build.h: BinRange's bytes, x0 in
+    // the low bits).
     static_assert(sizeof(BinRange) == sizeof(uint64_t) &&
                   std::endian::native == std::endian::little);
     auto unpack = [](uint64_t packed) FLUORAY_ALWAYS_INLINE {
@@ -136,16 +131,20 @@ PrimaryRaster::PrimaryRaster(const std::vector<RasterMesh> &meshes, const Camera
         std::memcpy(&r, &packed, sizeof r);
         return r;
     };
-    std::vector<std::unique_ptr<uint64_t[]>> ranges(meshes_.size());  // every entry written
-    for (size_t m = 0; m < meshes_.size(); ++m)
+    // (Every entry written.)
+    std::vector<std::unique_ptr<uint64_t[]>> ranges(meshes_.size());
+    std::vector<std::unique_ptr<uint16_t[]>> masks(meshes_.size());
+    for (size_t m = 0; m < meshes_.size(); ++m) {
         ranges[m] = std::make_unique_for_overwrite<uint64_t[]>(meshes_[m].triangleCount);
-    // TriangleBins reads the triangles' indices and the vertices' x, y as arrays.
+        masks[m] = std::make_unique_for_overwrite<uint16_t[]>(meshes_[m].triangleCount);
+    }
+    // TriangleCoverage reads the triangles' indices and the vertices' x, y as arrays.
     static_assert(sizeof(glm::uvec3) == 3 * sizeof(uint32_t));
     const BinGrid grid{kOne, kHalf, camera.width - 1, camera.height - 1};
     // Counts and fill in parallel over K slices of the triangles (in mesh order): slice
     // k's triangles of bin b go after those of slices < k, so every bin lists its
     // triangles in mesh order whatever the thread count. The count pass makes the bin
-    // ranges (makeRanges), the fill pass reads them.
+    // ranges and masks (makeRanges), the fill pass reads them.
     const size_t bins = size_t(binsX_) * binsY_;
     std::vector<size_t> meshStart(meshes_.size() + 1, 0);
     for (size_t m = 0; m < meshes_.size(); ++m)
@@ -160,20 +159,13 @@ PrimaryRaster::PrimaryRaster(const std::vector<RasterMesh> &meshes, const Camera
             const size_t i0 = std::max(g0, meshStart[m]) - meshStart[m];
             const size_t i1 = std::min(g1, meshStart[m + 1]);
             const Vertex *v = vertices_[m].get();
-            if (makeRanges && i0 + meshStart[m] < i1) {
-                // Most in SIMD, the last few (under a vector's length) in scalar code.
-                const size_t n = i1 - meshStart[m] - i0;
-                const size_t done =
-                    TriangleBins(reinterpret_cast<const uint32_t *>(meshes_[m].triangles + i0), n,
-                                 reinterpret_cast<const int64_t *>(v), grid, &ranges[m][i0]);
-                for (size_t i = i0 + done; i < i0 + n; ++i) {
-                    const BinRange r = binRange(v, meshes_[m].triangles[i]);
-                    std::memcpy(&ranges[m][i], &r, sizeof r);
-                }
-            }
+            if (makeRanges && i0 + meshStart[m] < i1)
+                TriangleCoverage(reinterpret_cast<const uint32_t *>(meshes_[m].triangles + i0),
+                                 i1 - meshStart[m] - i0, reinterpret_cast<const int64_t *>(v), grid,
+                                 &ranges[m][i0], &masks[m][i0]);
             for (size_t i = i0; i + meshStart[m] < i1; ++i) {
                 const BinRange r = unpack(ranges[m][i]);
-                const Triangle t{uint32_t(m), uint32_t(i)};
+                const Triangle t{uint32_t(i), uint16_t(m), makeRanges ? uint16_t(0) : masks[m][i]};
                 // Most triangles lie in one bin: that case without the loops' branches.
                 if (r.x0 == r.x1 && r.y0 == r.y1) {
                     body(size_t(r.y0) * binsX + size_t(r.x0), t);
@@ -257,7 +249,9 @@ FLUORAY_TARGET_CLONES void PrimaryRaster::Crossings(ROI tile, TileCrossings *out
                     __builtin_prefetch(&shading[idx.z]);
                 }
                 const Triangle &tri = binTriangles_[k];
-                if (small_)
+                if (tri.mask)
+                    RasterizeCovered(tri, region, tile, out);
+                else if (small_)
                     RasterizeTriangle<int64_t>(tri, region, tile, out);
                 else
                     RasterizeTriangle<__int128>(tri, region, tile, out);
@@ -287,24 +281,126 @@ FLUORAY_TARGET_CLONES void PrimaryRaster::Crossings(ROI tile, TileCrossings *out
     out->grouped = true;
 }
 
+namespace {
+
+// A triangle's corners oriented so that every edge function is positive inside: corner k
+// is vertex slot[k] of the mesh triangle, and twiceArea = cross(p1 − p0, p2 − p0) > 0.
+template <typename Int, typename Vertex>
+struct OrientedTriangle {
+    const Vertex *p[3];
+    int slot[3] = {0, 1, 2};
+    Int twiceArea;
+    // False where the triangle is seen edge-on: no ray crosses it.
+    FLUORAY_ALWAYS_INLINE bool Orient(const Vertex *a, const Vertex *b, const Vertex *c) {
+        p[0] = a, p[1] = b, p[2] = c;
+        twiceArea = Int(p[1]->x - p[0]->x) * Int(p[2]->y - p[0]->y) -
+                    Int(p[1]->y - p[0]->y) * Int(p[2]->x - p[0]->x);
+        if (twiceArea == 0) return false;
+        if (twiceArea < 0) {
+            std::swap(p[1], p[2]);
+            std::swap(slot[1], slot[2]);
+            twiceArea = -twiceArea;
+        }
+        return true;
+    }
+    // E_k(P) for edge k, from corner k + 1 to corner k + 2: d × (P − start), corner k's
+    // barycentric weight times twiceArea.
+    FLUORAY_ALWAYS_INLINE Int Edge(int k, int64_t px, int64_t py) const {
+        const Vertex &a = *p[(k + 1) % 3], &b = *p[(k + 2) % 3];
+        return Int(b.x - a.x) * Int(py - a.y) - Int(b.y - a.y) * Int(px - a.x);
+    }
+};
+
+// The crossings of one oriented triangle, from its edge functions at a covered centre.
+struct CrossingMaker {
+    const RasterMesh *mesh;
+    glm::uvec3 idx;
+    uint32_t geometry, primitive;
+    bool swapped;  // slot[1] is the mesh triangle's third vertex
+    double invArea;
+    double tCorner[3];
+    const glm::vec3 *s0, *s1, *s2;  // the vertex normals (a mesh without: unused)
+    glm::vec3 flat;                 // without normals: the geometric normal of every crossing
+
+    template <typename Int, typename Vertex>
+    FLUORAY_ALWAYS_INLINE CrossingMaker(const RasterMesh &m, glm::uvec3 i, uint32_t meshIndex,
+                                        uint32_t prim, const OrientedTriangle<Int, Vertex> &o)
+        : mesh(&m), idx(i), primitive(prim) {
+        // The side the ray meets: twiceArea > 0 where the projected corners run like the
+        // image axes, i.e. where cross(p1 − p0, p2 − p0) points along the view (as
+        // embree_scene's facing test; only this raster's hits are merged with each other).
+        swapped = o.slot[1] != 1;
+        geometry = meshIndex | (swapped ? 0u : 0x80000000u);
+        invArea = 1.0 / double(o.twiceArea);
+        for (int k = 0; k < 3; ++k) tCorner[k] = o.p[k]->t;
+        const glm::vec3 *shading = m.normals ? m.normals : m.positions;
+        s0 = &shading[idx.x], s1 = &shading[idx.y], s2 = &shading[idx.z];
+        flat = m.normals ? glm::vec3(0.0f) : Geometric();
+    }
+    // The geometric normal, from the same float positions as a traced hit's: a mesh
+    // without normals is shaded by it, one with normals where they cancel (rare, so only
+    // then are the positions read).
+    FLUORAY_ALWAYS_INLINE glm::vec3 Geometric() const {
+        const glm::vec3 *p = mesh->positions;
+        return glm::cross(p[idx.y] - p[idx.x], p[idx.z] - p[idx.x]);
+    }
+    // The crossing at a centre with edge functions e (inside), unless behind the ray's
+    // origin.
+    template <typename Int>
+    FLUORAY_ALWAYS_INLINE void Add(const Int e[3], uint32_t pixel, TileCrossings *out) const {
+        const double l[3] = {double(e[0]) * invArea, double(e[1]) * invArea,
+                             double(e[2]) * invArea};
+        const double t = l[0] * tCorner[0] + l[1] * tCorner[1] + l[2] * tCorner[2];
+        if (!(t >= 0.0)) return;
+        // The mesh triangle's second and third vertex's weights.
+        const float u = float(swapped ? l[2] : l[1]), v = float(swapped ? l[1] : l[2]);
+        glm::vec3 n;
+        if (!mesh->normals) {
+            n = flat;
+        } else {
+            n = InterpolatedNormal(*s0, *s1, *s2, u, v);
+            if (NormalCancels(n)) n = Geometric();
+        }
+        out->Add(pixel, MeshCrossing{float(t), geometry, primitive, u, v, n});
+    }
+};
+
+}  // namespace
+
+void PrimaryRaster::RasterizeCovered(const Triangle &tri, ROI region, ROI tile,
+                                     TileCrossings *out) const {
+    const RasterMesh &mesh = meshes_[tri.mesh];
+    const glm::uvec3 idx = mesh.triangles[tri.primitive];
+    const Vertex *v = vertices_[tri.mesh].get();
+    // A small box: every edge function is under 2^41 (raster_build.h), so int64 holds it
+    // in any view. (Not edge-on: the build listed it.)
+    OrientedTriangle<int64_t, Vertex> o;
+    o.Orient(&v[idx.x], &v[idx.y], &v[idx.z]);
+    const CrossingMaker maker(mesh, idx, tri.mesh, tri.primitive, o);
+    // The window's first centre, as the build found it.
+    const int64_t x0 = FirstCentre(std::min({v[idx.x].x, v[idx.y].x, v[idx.z].x}));
+    const int64_t y0 = FirstCentre(std::min({v[idx.x].y, v[idx.y].y, v[idx.z].y}));
+    const int w = tile.Width();
+    for (uint32_t bits = tri.mask; bits != 0; bits &= bits - 1) {
+        const int bit = std::countr_zero(bits);
+        const int64_t x = x0 + bit % kMaskSize, y = y0 + bit / kMaskSize;
+        // (A triangle listed in two bins has its covered centres of both.)
+        if (x < region.x0 || x >= region.x1 || y < region.y0 || y >= region.y1) continue;
+        const int64_t px = x * kOne + kHalf, py = y * kOne + kHalf;
+        const int64_t e[3] = {o.Edge(0, px, py), o.Edge(1, px, py), o.Edge(2, px, py)};
+        maker.Add(e, uint32_t((y - tile.y0) * w + (x - tile.x0)), out);
+    }
+}
+
 template <typename Int>
 void PrimaryRaster::RasterizeTriangle(const Triangle &tri, ROI region, ROI tile,
                                       TileCrossings *out) const {
     const RasterMesh &mesh = meshes_[tri.mesh];
     const glm::uvec3 idx = mesh.triangles[tri.primitive];
     const Vertex *v = vertices_[tri.mesh].get();
-    // Corner k of the oriented triangle is vertex slot[k] of the mesh triangle; the
-    // orientation makes every edge function positive inside.
-    int slot[3] = {0, 1, 2};
-    const Vertex *p[3] = {&v[idx.x], &v[idx.y], &v[idx.z]};
-    Int area = Int(p[1]->x - p[0]->x) * Int(p[2]->y - p[0]->y) -
-               Int(p[1]->y - p[0]->y) * Int(p[2]->x - p[0]->x);
-    if (area == 0) return;  // seen edge-on: no ray crosses it
-    if (area < 0) {
-        std::swap(p[1], p[2]);
-        std::swap(slot[1], slot[2]);
-        area = -area;
-    }
+    OrientedTriangle<Int, Vertex> o;
+    if (!o.Orient(&v[idx.x], &v[idx.y], &v[idx.z])) return;
+    const Vertex *const *p = o.p;
     // The pixel centres of its bounding box in the region.
     int64_t x0, x1, y0, y1;
     CentreRange(std::min({p[0]->x, p[1]->x, p[2]->x}), std::max({p[0]->x, p[1]->x, p[2]->x}), &x0,
@@ -315,62 +411,29 @@ void PrimaryRaster::RasterizeTriangle(const Triangle &tri, ROI region, ROI tile,
     y0 = std::max<int64_t>(y0, region.y0), y1 = std::min<int64_t>(y1, region.y1 - 1);
     if (x0 > x1 || y0 > y1) return;
 
-    // Edge k runs from corner k + 1 to corner k + 2: E_k(P) = d × (P − start), which
-    // is corner k's barycentric weight times 2·area. A centre on an edge (E_k = 0)
-    // belongs to the triangle that holds it displaced by (ε, ε²): E_k(P + δ) has the
-    // sign of −d.y, or of d.x when d.y = 0. Neighbours see a shared edge with opposite
-    // d, so exactly one of them takes it; around a shared vertex, exactly one.
+    // Edge k runs from corner k + 1 to corner k + 2 (OrientedTriangle::Edge). A centre on
+    // an edge (E_k = 0) belongs to the triangle that holds it displaced by (ε, ε²):
+    // E_k(P + δ) has the sign of −d.y, or of d.x when d.y = 0. Neighbours see a shared
+    // edge with opposite d, so exactly one of them takes it; around a shared vertex,
+    // exactly one.
     Int dx[3], dy[3], rowStart[3];
     Int bias[3];  // 0 where E = 0 counts as inside, 1 where it does not
     const int64_t px0 = x0 * kOne + kHalf, py0 = y0 * kOne + kHalf;
     for (int k = 0; k < 3; ++k) {
         const Vertex &a = *p[(k + 1) % 3], &b = *p[(k + 2) % 3];
         dx[k] = Int(b.x - a.x), dy[k] = Int(b.y - a.y);
-        rowStart[k] = dx[k] * Int(py0 - a.y) - dy[k] * Int(px0 - a.x);
+        rowStart[k] = o.Edge(k, px0, py0);
         const bool onEdgeInside = dy[k] < 0 || (dy[k] == 0 && dx[k] > 0);
         bias[k] = onEdgeInside ? 0 : 1;
     }
-    // The side the ray meets: area > 0 where the projected corners run like the image
-    // axes, i.e. where cross(p1 − p0, p2 − p0) points along the view (as embree_scene's
-    // facing test; only this raster's hits are merged with each other).
-    const uint32_t geometry = tri.mesh | (slot[1] == 1 ? 0x80000000u : 0u);
-    const double invArea = 1.0 / double(area);
-    const double tCorner[3] = {p[0]->t, p[1]->t, p[2]->t};
-    // The geometric normal, from the same float positions as a traced hit's: a mesh
-    // without normals is shaded by it, one with normals where they cancel (rare, so
-    // only then are the positions read).
-    auto geometric = [&] {
-        return glm::cross(mesh.positions[idx.y] - mesh.positions[idx.x],
-                          mesh.positions[idx.z] - mesh.positions[idx.x]);
-    };
-    const glm::vec3 *shading = mesh.normals ? mesh.normals : mesh.positions;
-    const glm::vec3 &s0 = shading[idx.x], &s1 = shading[idx.y], &s2 = shading[idx.z];
-    // Without normals, every crossing of the triangle has its geometric normal: made once.
-    const glm::vec3 flat = mesh.normals ? glm::vec3(0.0f) : geometric();
-    const bool swapped = slot[1] != 1;
+    const CrossingMaker maker(mesh, idx, tri.mesh, tri.primitive, o);
     const int w = tile.Width();
     for (int64_t y = y0; y <= y1; ++y) {
         Int e[3] = {rowStart[0], rowStart[1], rowStart[2]};
         const int64_t rowPixel = (y - tile.y0) * w - tile.x0;
         for (int64_t x = x0; x <= x1; ++x) {
-            if (e[0] >= bias[0] && e[1] >= bias[1] && e[2] >= bias[2]) {
-                const double l[3] = {double(e[0]) * invArea, double(e[1]) * invArea,
-                                     double(e[2]) * invArea};
-                const double t = l[0] * tCorner[0] + l[1] * tCorner[1] + l[2] * tCorner[2];
-                if (t >= 0.0) {
-                    // The mesh triangle's second and third vertex's weights.
-                    const float u = float(swapped ? l[2] : l[1]), wv = float(swapped ? l[1] : l[2]);
-                    glm::vec3 n;
-                    if (!mesh.normals) {
-                        n = flat;
-                    } else {
-                        n = InterpolatedNormal(s0, s1, s2, u, wv);
-                        if (NormalCancels(n)) n = geometric();
-                    }
-                    out->Add(uint32_t(rowPixel + x),
-                             MeshCrossing{float(t), geometry, tri.primitive, u, wv, n});
-                }
-            }
+            if (e[0] >= bias[0] && e[1] >= bias[1] && e[2] >= bias[2])
+                maker.Add(e, uint32_t(rowPixel + x), out);
             for (int k = 0; k < 3; ++k) e[k] -= dy[k] * kOne;
         }
         for (int k = 0; k < 3; ++k) rowStart[k] += dx[k] * kOne;

@@ -5,18 +5,23 @@
 // An orthographic pixel ray crosses a triangle exactly when its pixel centre lies inside
 // the triangle projected onto the image plane, so the crossings of all pixel rays are
 // the fragments of the triangles. Per frame: every vertex is projected once into fixed
-// point (16 fraction bits of a pixel), every triangle is binned into the 16×16-pixel
-// bins its pixel centres fall in; per tile, the tile's bins are rasterized. The edge
-// functions are exact integers, and a pixel centre exactly on an edge or vertex belongs
-// to the triangle for which that edge is a top or left edge (the GPU fill rule), so a
-// ray through an edge or vertex shared by triangles of one surface meets that surface
-// exactly once, and a ray between two triangles never slips through. The depth t is the
-// triangle's plane at the pixel centre (barycentric interpolation of the vertex depths).
-// Moving vertices to the fixed-point grid moves coverage by at most 2^-17 pixel.
+// point (16 fraction bits of a pixel); every triangle whose box holds at most 4×4 pixel
+// centres (a mesh finer than the image: most of a large one) has the centres it covers
+// found in SIMD and is listed in the 16×16-pixel bins of those centres only, any other
+// in the bins of its box's centres; per tile, the tile's bins are rasterized (a small
+// triangle's crossings made at its covered centres, a larger one's centres tested one by
+// one, by the same inside test). The edge functions are exact integers, and a pixel
+// centre exactly on an edge or vertex belongs to the triangle for which that edge is a
+// top or left edge (the GPU fill rule), so a ray through an edge or vertex shared by
+// triangles of one surface meets that surface exactly once, and a ray between two
+// triangles never slips through. The depth t is the triangle's plane at the pixel centre
+// (barycentric interpolation of the vertex depths). Moving vertices to the fixed-point
+// grid moves coverage by at most 2^-17 pixel.
 //
 // Perspective cameras, views in which a vertex projects farther than 2^40 pixels from
-// the image, and images over 2^19 pixels wide or high (16-bit bin coordinates) are not
-// supported (Supports / Valid): the caller traces instead.
+// the image, images over 2^19 pixels wide or high (16-bit bin coordinates) and more than
+// 65,535 meshes (16-bit mesh numbers) are not supported (Supports / Valid): the caller
+// traces instead.
 #pragma once
 
 #include <cstdint>
@@ -132,10 +137,18 @@ class PrimaryRaster {
         int64_t x, y;  // pixel position, 16 fraction bits; pixel centres at i + ½
         double t;      // depth along the ray
     };
+    // A triangle listed in a bin, with its coverage where its box is small
+    // (raster_build.h: bit 4j + i for the centre (x0 + i, y0 + j) of its box), else 0.
     struct Triangle {
-        uint32_t mesh, primitive;
+        uint32_t primitive;
+        uint16_t mesh;
+        uint16_t mask;
     };
+    // A triangle whose covered centres the build found: their crossings in the region.
     // (Always inline: into each clone of Crossings, core/target_clones.h.)
+    FLUORAY_ALWAYS_INLINE inline void RasterizeCovered(const Triangle &tri, ROI region, ROI tile,
+                                                       TileCrossings *out) const;
+    // Any other: every centre of its box in the region tested.
     template <typename Int>
     FLUORAY_ALWAYS_INLINE inline void RasterizeTriangle(const Triangle &tri, ROI region, ROI tile,
                                                         TileCrossings *out) const;

@@ -1,10 +1,11 @@
 // The SIMD kernels of PrimaryRaster's per-frame build (primary_raster.h), Highway's, over
 // many vertices or triangles at once: ProjectVertices puts vertices into the image's fixed
-// point, TriangleBins finds the 16×16-pixel bins of triangles' boxes of pixel centres.
-// They give exactly what the scalar code gives (the same IEEE double operations in the
-// same order, no contraction, then integers), on every target. In the benchmark frame
-// (1,000,000 triangles, 1024², 2 threads) they took the projection from 2.1 to 0.5 ms and
-// the count pass from 5.3 to 3.7 ms (bench/README.md, session 8).
+// point, TriangleCoverage finds which pixel centres small triangles cover and the
+// 16×16-pixel bins to list each triangle in. ProjectVertices gives exactly what the scalar
+// code gives (the same IEEE double operations in the same order, no contraction, then
+// integers), TriangleCoverage exactly the raster's integer inside test, on every target. In the
+// benchmark frame (1,000,000 triangles, 1024², 2 threads) they took the projection from 2.1 to 0.5
+// ms and the count pass from 5.3 to 3.7 ms (bench/README.md, session 8).
 #pragma once
 
 #include <cstddef>
@@ -40,12 +41,24 @@ struct BinGrid {
 // {x0 = 1, x1 = 0, y0 = 1, y1 = 0} as packed below.
 constexpr uint64_t kEmptyBins = 0x0000000100000001ull;
 
+// The coverage of a triangle whose box holds at most 4×4 pixel centres: bit 4j + i set
+// where the centre of pixel (x0 + i, y0 + j) is inside the triangle and the image, with
+// (x0, y0) the first centre of its box, not clamped to the image (CentreRange in
+// primary_raster.cpp). "Inside" is PrimaryRaster's: the corners oriented so that every
+// edge function is positive inside, a centre on an edge inside only for a top or left
+// edge, nothing for a triangle seen edge-on. 0 for a larger box: its centres are left to
+// the raster.
+constexpr int kMaskSize = 4;
+
 // For triangles i < n (vertex indices triangles[3i .. 3i + 2]; vertex k's fixed-point x
-// and y at vertices[3k] and vertices[3k + 1]): out[i] = the bins x0, x1, y0, y1 of its
-// box's pixel centres clamped to the image, as four int16 from the low bits up, or
-// kEmptyBins. Does the first multiple of the vector length; returns how many (the caller
-// does the rest).
-size_t TriangleBins(const uint32_t *triangles, size_t n, const int64_t *vertices,
-                    const BinGrid &grid, uint64_t *out);
+// and y at vertices[3k] and vertices[3k + 1]):
+// - masks[i]: the coverage above, or 0 for a larger box;
+// - bins[i]: the 16-pixel bins x0, x1, y0, y1 to list the triangle in, as four int16 from
+//   the low bits up: for a covered small box the range of the bins its covered centres
+//   fall in, for a larger box those of its box's centres clamped to the image; kEmptyBins
+//   where no centre is covered (small box) or none lies in the image (larger box).
+// Every triangle is done (the last partial vector padded).
+void TriangleCoverage(const uint32_t *triangles, size_t n, const int64_t *vertices,
+                      const BinGrid &grid, uint64_t *bins, uint16_t *masks);
 
 }  // namespace fluoray
