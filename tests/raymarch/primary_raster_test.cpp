@@ -360,6 +360,12 @@ TEST(PrimaryRaster, VerticesFarOutsideThePictureAndOtherCameras) {
         ASSERT_EQ(h.hits.size(), 1u);
         EXPECT_FLOAT_EQ(h.hits[0].t, 7.0f);
     }
+    // Small triangles (a grid of 1-pixel cells, their coverage found by the build) in the
+    // same view as those vertices far out: the same hits as traced, every pixel of the
+    // grid crossed by it once and by the quad once.
+    EmbreeScene mixed(
+        {test::MakeQuad(-1e6f, 1e6f, -1e6f, 1e6f, 2.0f), MakeGrid(24, 4.25, 4.25, 1.0, 3.0f)});
+    EXPECT_EQ(ExpectRasterMatchesTrace(mixed, cam), 32u * 32u + 24u * 24u);
     // A raster made for another camera is not used: TraceTile traces instead.
     EmbreeScene sphere({test::MakeSphere({16, 16, 16}, 8.0f)});
     std::unique_ptr<PrimaryRaster> other = sphere.Rasterize(SquareCamera(32, {0, 0, -1}));
