@@ -3,9 +3,12 @@
 // point, TriangleCoverage finds which pixel centres small triangles cover and the
 // 16×16-pixel bins to list each triangle in. ProjectVertices gives exactly what the scalar
 // code gives (the same IEEE double operations in the same order, no contraction, then
-// integers), TriangleCoverage exactly the raster's integer inside test, on every target. In the
-// benchmark frame (1,000,000 triangles, 1024², 2 threads) they took the projection from 2.1 to 0.5
-// ms and the count pass from 5.3 to 3.7 ms (bench/README.md, session 8).
+// integers), TriangleCoverage exactly the raster's integer inside test, on every target.
+// In the benchmark frame (1,000,000 triangles, 1024², 2 threads) the projection takes
+// 0.5 ms instead of 2.1 in scalar code (session 8); the coverage makes the build ~3 ms
+// dearer than binning boxes, but there are a fifth fewer triangle-bin entries and no
+// small triangle has a centre tested again: the frame's hits 41.7 → 32.5 ms
+// (bench/README.md, session 9).
 #pragma once
 
 #include <cstddef>
