@@ -16,10 +16,10 @@ namespace fluoray {
 
 namespace {
 
-constexpr int kFractionBits = 16;
+// (kFractionBits and kBinBits: raster_build.h.)
 constexpr int64_t kOne = int64_t(1) << kFractionBits;  // one pixel
 constexpr int64_t kHalf = kOne / 2;                    // pixel centres at i·kOne + kHalf
-constexpr int kBinSize = 16;                           // pixels, the tile size of a frame
+constexpr int kBinSize = 1 << kBinBits;                // pixels, the tile size of a frame
 // How many triangles ahead Crossings prefetches a bin's vertex indices and vertices.
 constexpr uint32_t kPrefetchIndices = 16, kPrefetchVertices = 8;
 // Within ±2^29 (8192 pixels) the edge functions fit int64; beyond, __int128 does; past
@@ -140,7 +140,7 @@ PrimaryRaster::PrimaryRaster(const std::vector<RasterMesh> &meshes, const Camera
     }
     // TriangleCoverage reads the triangles' indices and the vertices' x, y as arrays.
     static_assert(sizeof(glm::uvec3) == 3 * sizeof(uint32_t));
-    const BinGrid grid{kOne, kHalf, camera.width - 1, camera.height - 1};
+    const BinGrid grid{camera.width - 1, camera.height - 1};
     // Counts and fill in parallel over K slices of the triangles (in mesh order): slice
     // k's triangles of bin b go after those of slices < k, so every bin lists its
     // triangles in mesh order whatever the thread count. The count pass makes the bin

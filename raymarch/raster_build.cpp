@@ -78,7 +78,8 @@ HWY_INLINE void CoverageStep(const uint32_t *triangles, const int64_t *vertices,
     using V = hn::Vec<decltype(d)>;
     using F = hn::Vec<decltype(df)>;
     const V zero = hn::Zero(d), size = hn::Set(d, kMaskSize);
-    const V half = hn::Set(d, grid.half), roundUp = hn::Set(d, grid.one - 1 - grid.half);
+    constexpr int64_t kOne = int64_t(1) << kFractionBits;
+    const V half = hn::Set(d, kOne / 2), roundUp = hn::Set(d, kOne - 1 - kOne / 2);
     const V lastX = hn::Set(d, grid.lastX), lastY = hn::Set(d, grid.lastY);
     hn::Vec<decltype(du)> a, b, c;
     hn::LoadInterleaved3(du, triangles, a, b, c);
@@ -94,10 +95,10 @@ HWY_INLINE void CoverageStep(const uint32_t *triangles, const int64_t *vertices,
             yc = hn::GatherIndex(d, vertices + 1, ic);
     // The first and last pixel centre of the box (CentreRange in primary_raster.cpp: >> is
     // the floor division), then clamped to the image.
-    const V ux0 = hn::ShiftRight<16>(hn::Add(hn::Min(hn::Min(xa, xb), xc), roundUp));
-    const V ux1 = hn::ShiftRight<16>(hn::Sub(hn::Max(hn::Max(xa, xb), xc), half));
-    const V uy0 = hn::ShiftRight<16>(hn::Add(hn::Min(hn::Min(ya, yb), yc), roundUp));
-    const V uy1 = hn::ShiftRight<16>(hn::Sub(hn::Max(hn::Max(ya, yb), yc), half));
+    const V ux0 = hn::ShiftRight<kFractionBits>(hn::Add(hn::Min(hn::Min(xa, xb), xc), roundUp));
+    const V ux1 = hn::ShiftRight<kFractionBits>(hn::Sub(hn::Max(hn::Max(xa, xb), xc), half));
+    const V uy0 = hn::ShiftRight<kFractionBits>(hn::Add(hn::Min(hn::Min(ya, yb), yc), roundUp));
+    const V uy1 = hn::ShiftRight<kFractionBits>(hn::Sub(hn::Max(hn::Max(ya, yb), yc), half));
     const V x0 = hn::Max(ux0, zero), x1 = hn::Min(ux1, lastX);
     const V y0 = hn::Max(uy0, zero), y1 = hn::Min(uy1, lastY);
     const auto noCentre = hn::Or(hn::Gt(x0, x1), hn::Gt(y0, y1));
@@ -122,9 +123,9 @@ HWY_INLINE void CoverageStep(const uint32_t *triangles, const int64_t *vertices,
     const F dy[3] = {hn::Sub(p2y, p1y), hn::Neg(p2y), p1y};
     const F sx[3] = {p1x, p2x, zeroF}, sy[3] = {p1y, p2y, zeroF};
     // The first centre relative to a.
-    const F ox = hn::ConvertTo(df, hn::Sub(hn::Add(hn::ShiftLeft<16>(ux0), half), xa));
-    const F oy = hn::ConvertTo(df, hn::Sub(hn::Add(hn::ShiftLeft<16>(uy0), half), ya));
-    const F one = hn::Set(df, double(grid.one)), oneF = hn::Set(df, 1.0);
+    const F ox = hn::ConvertTo(df, hn::Sub(hn::Add(hn::ShiftLeft<kFractionBits>(ux0), half), xa));
+    const F oy = hn::ConvertTo(df, hn::Sub(hn::Add(hn::ShiftLeft<kFractionBits>(uy0), half), ya));
+    const F one = hn::Set(df, double(kOne)), oneF = hn::Set(df, 1.0);
     F rowE[3], stepX[3], stepY[3], threshold[3];
     for (int k = 0; k < 3; ++k) {
         rowE[k] = hn::Sub(hn::Mul(dx[k], hn::Sub(oy, sy[k])), hn::Mul(dy[k], hn::Sub(ox, sx[k])));
@@ -172,36 +173,39 @@ HWY_INLINE void CoverageStep(const uint32_t *triangles, const int64_t *vertices,
     mask = hn::IfThenElseZero(small, mask);
 
     // The bins of a small box's covered centres: its columns (rows) lie in at most two
-    // bins, the first one's from (ux0 >> 4).
+    // bins, the first one's from (ux0 >> kBinBits).
     auto coveredBins = [&](V first, V lines, V *b0, V *b1) HWY_ATTR {
-        const V bin = hn::ShiftRight<4>(first);
+        const V bin = hn::ShiftRight<kBinBits>(first);
         V inFirst = zero;  // the lines of the window in bin `bin`
         for (int i = 0; i < kMaskSize; ++i)
             inFirst = hn::Or(
-                inFirst,
-                hn::IfThenElseZero(hn::Eq(hn::ShiftRight<4>(hn::Add(first, hn::Set(d, i))), bin),
-                                   hn::Set(d, int64_t(1) << i)));
+                inFirst, hn::IfThenElseZero(
+                             hn::Eq(hn::ShiftRight<kBinBits>(hn::Add(first, hn::Set(d, i))), bin),
+                             hn::Set(d, int64_t(1) << i)));
         const V one1 = hn::Set(d, 1);
         *b0 = hn::IfThenElse(hn::Eq(hn::And(lines, inFirst), zero), hn::Add(bin, one1), bin);
         *b1 = hn::IfThenElse(hn::Eq(hn::AndNot(inFirst, lines), zero), bin, hn::Add(bin, one1));
     };
     const V nibble = hn::Set(d, (1 << kMaskSize) - 1);
-    const V columns = hn::And(hn::Or(hn::Or(mask, hn::ShiftRight<4>(mask)),
-                                     hn::Or(hn::ShiftRight<8>(mask), hn::ShiftRight<12>(mask))),
-                              nibble);
+    // (The mask's rows are kMaskSize bits each: its columns are the OR of the rows.)
+    const V columns = hn::And(
+        hn::Or(hn::Or(mask, hn::ShiftRight<kMaskSize>(mask)),
+               hn::Or(hn::ShiftRight<2 * kMaskSize>(mask), hn::ShiftRight<3 * kMaskSize>(mask))),
+        nibble);
     V rows = zero;
     for (int j = 0; j < kMaskSize; ++j)
-        rows = hn::Or(
-            rows, hn::IfThenZeroElse(hn::Eq(hn::And(hn::ShiftRightSame(mask, 4 * j), nibble), zero),
-                                     hn::Set(d, int64_t(1) << j)));
+        rows =
+            hn::Or(rows, hn::IfThenZeroElse(
+                             hn::Eq(hn::And(hn::ShiftRightSame(mask, kMaskSize * j), nibble), zero),
+                             hn::Set(d, int64_t(1) << j)));
     V cbx0, cbx1, cby0, cby1;
     coveredBins(ux0, columns, &cbx0, &cbx1);
     coveredBins(uy0, rows, &cby0, &cby1);
     // A larger box: the bins of its centres in the image.
-    const V bx0 = hn::IfThenElse(small, cbx0, hn::ShiftRight<4>(x0));
-    const V bx1 = hn::IfThenElse(small, cbx1, hn::ShiftRight<4>(x1));
-    const V by0 = hn::IfThenElse(small, cby0, hn::ShiftRight<4>(y0));
-    const V by1 = hn::IfThenElse(small, cby1, hn::ShiftRight<4>(y1));
+    const V bx0 = hn::IfThenElse(small, cbx0, hn::ShiftRight<kBinBits>(x0));
+    const V bx1 = hn::IfThenElse(small, cbx1, hn::ShiftRight<kBinBits>(x1));
+    const V by0 = hn::IfThenElse(small, cby0, hn::ShiftRight<kBinBits>(y0));
+    const V by1 = hn::IfThenElse(small, cby1, hn::ShiftRight<kBinBits>(y1));
     const auto empty = hn::Or(noCentre, hn::And(small, hn::Eq(mask, zero)));
     // Packed as BinRange's four int16 (x0, x1, y0, y1); every value is ≥ 0 where the
     // triangle is listed.

@@ -16,6 +16,11 @@
 
 namespace fluoray {
 
+// The raster's fixed point and bins, one definition for the kernels and primary_raster.cpp:
+// a pixel is 2^kFractionBits units (its centre at i + ½), a bin 2^kBinBits pixels wide.
+constexpr int kFractionBits = 16;
+constexpr int kBinBits = 4;
+
 // An orthographic camera's projection onto the image: pixel x = (q·right)·scaleX +
 // centreX with q = p − position (y likewise with down), depth t = q·forward, and fixed
 // point with `one` per pixel.
@@ -34,10 +39,9 @@ struct Projection2D {
 size_t ProjectVertices(const float *positions, size_t n, const Projection2D &projection,
                        int64_t *out, bool *inRange, bool *small);
 
-// The image's pixel centres in fixed point: pixel i's centre at i·one + half; the last
-// pixel index in x and y.
+// The image's last pixel index in x and y.
 struct BinGrid {
-    int64_t one, half, lastX, lastY;
+    int64_t lastX, lastY;
 };
 
 // A triangle with no pixel centre in the image: PrimaryRaster's empty BinRange

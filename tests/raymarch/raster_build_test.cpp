@@ -18,7 +18,7 @@ using namespace fluoray;
 
 namespace {
 
-constexpr int64_t kOne = 1 << 16;
+constexpr int64_t kOne = int64_t(1) << kFractionBits;
 
 Projection2D MakeProjection(std::mt19937 &rng) {
     std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -151,7 +151,7 @@ TEST(TriangleCoverage, IsTheRastersInsideTestCentreByCentre) {
     ForEachTarget([] {
         std::mt19937 rng(5);
         const int width = 100, height = 70;  // bins of 16: 7 × 5, the last ones partial
-        const BinGrid grid{kOne, kOne / 2, width - 1, height - 1};
+        const BinGrid grid{width - 1, height - 1};
         std::vector<int64_t> v;
         std::vector<uint32_t> tri;
         auto vertex = [&](int64_t x, int64_t y) {
@@ -232,7 +232,7 @@ TEST(TriangleCoverage, ListsATriangleOnlyInTheBinsOfItsCoveredCentres) {
     ForEachTarget([] {
         // A sliver across the corner of four bins whose only covered centre is in bin (1, 1),
         // and one whose box reaches into bin (1, 0) but covers a centre in bin (0, 0) only.
-        const BinGrid grid{kOne, kOne / 2, 63, 63};
+        const BinGrid grid{63, 63};
         auto px = [](double x) { return int64_t(x * kOne); };
         const std::vector<int64_t> v = {px(15.2), px(14.6), 0, px(16.6), px(16.7), 0,
                                         px(16.8), px(16.5), 0, px(13.2), px(3.2),  0,
