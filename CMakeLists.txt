@@ -83,11 +83,13 @@ fluoray_module(raymarch DEPS fluoray_core embree hwy::hwy)
 # render/ drives raymarch/ and imagespace/ (which never see each other): a frame from a
 # scene, channel by channel and group by group.
 fluoray_module(render DEPS fluoray_raymarch fluoray_imagespace)
+# api/ is the one library path the front doors share (the CLI, the service, the Python
+# module): opening inputs into scenes, default scenes, volume providers over io/.
+fluoray_module(api DEPS fluoray_render fluoray_io nlohmann_json::nlohmann_json)
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.cpp)
 add_executable(fluoray ${cli_srcs})
-target_link_libraries(fluoray PRIVATE fluoray_core fluoray_io fluoray_imagespace
-                      fluoray_raymarch fluoray_render CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(fluoray PRIVATE fluoray_api CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 if(FLUORAY_BUILD_TESTS)
   enable_testing()
@@ -100,8 +102,9 @@ if(FLUORAY_BUILD_TESTS)
   set(test_libs_imagespace fluoray_imagespace)
   set(test_libs_raymarch fluoray_raymarch)
   set(test_libs_render fluoray_render fluoray_io)
-  set(test_libs_cli fluoray_render fluoray_io nlohmann_json::nlohmann_json)
-  foreach(mod core io imagespace raymarch render cli)
+  set(test_libs_api fluoray_api)
+  set(test_libs_cli fluoray_api nlohmann_json::nlohmann_json)
+  foreach(mod core io imagespace raymarch render api cli)
     file(GLOB_RECURSE tsrcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${mod}/*_test.cpp)
     if(tsrcs)
       add_executable(fluoray_${mod}_test ${tsrcs})
@@ -127,8 +130,7 @@ if(FLUORAY_BUILD_BENCH)
   foreach(src ${bsrcs})
     get_filename_component(bname ${src} NAME_WE)
     add_executable(${bname} ${src})
-    target_link_libraries(${bname} PRIVATE fluoray_core fluoray_io fluoray_imagespace
-                          fluoray_raymarch fluoray_render benchmark::benchmark)
+    target_link_libraries(${bname} PRIVATE fluoray_api benchmark::benchmark)
   endforeach()
 endif()
 

@@ -1,15 +1,15 @@
 // fluoray demo [-o FILE]: renders the built-in phantom (no data file needed).
 #include <cstdio>
 
+#include "api/dataset_provider.h"
 #include "cli/command.h"
-#include "cli/dataset_provider.h"
-#include "cli/render_options.h"
+#include "cli/render_flags.h"
 #include "core/phantom.h"
 
 namespace fluoray::cli {
 
 void AddDemoCommand(CLI::App &app) {
-    auto opt = std::make_shared<RenderOptions>();
+    auto opt = std::make_shared<RenderFlags>();
     opt->output = "fluoray-demo.png";
     opt->size = "768x768";
     opt->azimuth = 25.0;
@@ -21,12 +21,12 @@ void AddDemoCommand(CLI::App &app) {
         "Render the built-in confocal-like phantom: nuclei, filaments and spots in three "
         "channels, fading with depth, with noise");
     cmd->add_option("-o,--output", opt->output, "Output image (.png, .tif, .exr)");
-    AddRenderOptions(cmd, *opt, /*withOutput=*/false);
+    AddRenderFlags(cmd, *opt, /*withOutput=*/false);
     cmd->callback([opt] {
         const std::string name = "(phantom)";
         DatasetProvider provider;
         provider.Add(name, MakePhantom(PhantomSettings{}));
-        Scene scene = SceneFromOptions({name}, {&provider.Load(name)}, *opt);
+        Scene scene = SceneFromFlags({name}, {provider.Info(name)}, *opt);
         RenderAndWrite(scene, provider, *opt);
     });
 }

@@ -1,23 +1,23 @@
 // fluoray scene FILE... : prints the default scene for data files, as JSON.
 #include <cstdio>
 
+#include "api/dataset_provider.h"
 #include "cli/command.h"
-#include "cli/dataset_provider.h"
-#include "cli/render_options.h"
+#include "cli/render_flags.h"
 #include "io/scene_file.h"
 #include "io/vrp.h"
 
 namespace fluoray::cli {
 
 void AddSceneCommand(CLI::App &app) {
-    auto opt = std::make_shared<RenderOptions>();
+    auto opt = std::make_shared<RenderFlags>();
     auto inputs = std::make_shared<std::vector<std::string>>();
     CLI::App *cmd = app.add_subcommand(
         "scene",
         "Print the default scene for one or more data files as JSON (a starting point "
         "for `fluoray render scene.json`)");
     cmd->add_option("FILE", *inputs, "Data files, or one FluoRender project (.vrp)")->required();
-    AddRenderOptions(cmd, *opt, /*withOutput=*/false);
+    AddRenderFlags(cmd, *opt, /*withOutput=*/false);
     cmd->callback([opt, inputs] {
         if (inputs->size() == 1 && IsProjectFile(inputs->front())) {
             // A FluoRender project: its equivalent scene.
@@ -25,9 +25,9 @@ void AddSceneCommand(CLI::App &app) {
             return;
         }
         DatasetProvider provider;
-        std::vector<const Dataset *> ds;
-        for (const std::string &f : *inputs) ds.push_back(&provider.Load(f));
-        Scene scene = SceneFromOptions(*inputs, ds, *opt);
+        std::vector<DatasetInfo> infos;
+        for (const std::string &f : *inputs) infos.push_back(provider.Info(f));
+        Scene scene = SceneFromFlags(*inputs, infos, *opt);
         std::fputs(SceneToJson(scene).c_str(), stdout);
     });
 }

@@ -168,9 +168,6 @@ struct Scene {
     std::vector<Group> layers;
     std::vector<MeshLayer> meshes;
     FluoRenderCompat fluorender;  // FluoRender compatibility (.vrp projects only)
-    // Render with the plain reference integrator instead of the fast marchers (the same
-    // image, only slower): `--engine reference`. A rendering choice, not saved in files.
-    bool referenceEngine = false;
     bool operator==(const Scene &) const = default;
 };
 

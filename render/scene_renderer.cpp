@@ -22,10 +22,10 @@ namespace fluoray {
 namespace {
 
 // `volume` and `camera` decide FluoRender's slice spacing (compatibility path only).
-MarchSettings ChannelMarch(const Scene &scene, const Channel &ch, const Volume &volume,
-                           const Camera &camera) {
+MarchSettings ChannelMarch(const Scene &scene, const RenderOptions &options, const Channel &ch,
+                           const Volume &volume, const Camera &camera) {
     MarchSettings ms;
-    ms.reference = scene.referenceEngine;
+    ms.reference = options.engine == Engine::Reference;
     ms.mode = ch.mode;
     ms.interpolation = ch.interpolation;
     ms.colormapSource = ch.colormap.source;
@@ -94,8 +94,8 @@ ChannelImage ToView(ChannelImage marched, const Camera &view) {
 }
 
 // Steps 3 (overlays) for one marched channel, leaving premultiplied RGBA.
-Image ChannelOverlays(const Scene &scene, const Channel &ch, const Volume &volume,
-                      const Camera &camera, const ChannelImage &marched) {
+Image ChannelOverlays(const Scene &scene, const RenderOptions &options, const Channel &ch,
+                      const Volume &volume, const Camera &camera, const ChannelImage &marched) {
     Image img = marched.image;
     if (ch.mode == RenderMode::Cmip) {
         ColormapMipParams cp;
@@ -112,7 +112,7 @@ Image ChannelOverlays(const Scene &scene, const Channel &ch, const Volume &volum
         white.color = glm::vec3(1.0f);
         white.luminance = 1.0f;
         white.shading = true;
-        MarchSettings ms = ChannelMarch(scene, ch, volume, camera);
+        MarchSettings ms = ChannelMarch(scene, options, ch, volume, camera);
         ms.mode = RenderMode::Dvr;
         ms.surfaceDepth = false;
         ChannelImage shaded =
@@ -177,8 +177,8 @@ ChannelImage MarchChannel(const Scene &scene, const Volume &vol, const TransferF
                   view);
 }
 
-Image RenderGroup(const Scene &scene, const Group &g, VolumeProvider &volumes, const Camera &camera,
-                  ViewSurfaces *meshes) {
+Image RenderGroup(const Scene &scene, const RenderOptions &options, const Group &g,
+                  VolumeProvider &volumes, const Camera &camera, ViewSurfaces *meshes) {
     std::vector<const Channel *> visible;
     for (const Channel &c : g.channels)
         if (c.visible) visible.push_back(&c);
@@ -189,7 +189,8 @@ Image RenderGroup(const Scene &scene, const Group &g, VolumeProvider &volumes, c
         std::vector<DepthGroupChannel> dg;
         for (const Channel *c : visible) {
             const Volume &vol = volumes.Get(c->source, FrameOf(scene, *c));
-            dg.push_back({&vol, MarchTf(scene, c->tf), ChannelMarch(scene, *c, vol, camera)});
+            dg.push_back(
+                {&vol, MarchTf(scene, c->tf), ChannelMarch(scene, options, *c, vol, camera)});
         }
         const Camera marchCamera = MarchCamera(scene, camera);
         ChannelImage marched =
@@ -203,7 +204,7 @@ Image RenderGroup(const Scene &scene, const Group &g, VolumeProvider &volumes, c
         proxy.shadow.enabled = false;
         for (const Channel *c : visible)
             if (c->shadow.enabled) proxy.shadow = c->shadow;
-        Image img = ChannelOverlays(scene, proxy, *dg[0].volume, camera, marched);
+        Image img = ChannelOverlays(scene, options, proxy, *dg[0].volume, camera, marched);
         return ToneMapped(img, g.tone);
     }
 
@@ -212,9 +213,10 @@ Image RenderGroup(const Scene &scene, const Group &g, VolumeProvider &volumes, c
     std::vector<Image> images;
     for (const Channel *c : visible) {
         const Volume &vol = volumes.Get(c->source, FrameOf(scene, *c));
-        ChannelImage marched =
-            MarchChannel(scene, vol, c->tf, ChannelMarch(scene, *c, vol, camera), camera, meshes);
-        images.push_back(ToneMapped(ChannelOverlays(scene, *c, vol, camera, marched), g.tone));
+        ChannelImage marched = MarchChannel(
+            scene, vol, c->tf, ChannelMarch(scene, options, *c, vol, camera), camera, meshes);
+        images.push_back(
+            ToneMapped(ChannelOverlays(scene, options, *c, vol, camera, marched), g.tone));
     }
     result = images.back();
     for (size_t i = images.size() - 1; i-- > 0;) result = Combine(g.mode, images[i], result);
@@ -286,6 +288,10 @@ const Mesh &VolumeProvider::GetMesh(const std::string &file) {
     throw FileError(file, "this renderer was given no mesh reader");
 }
 
+DatasetInfo VolumeProvider::Info(const std::string &file) {
+    throw FileError(file, "this renderer was given no file reader");
+}
+
 Camera SceneCameraFor(const Scene &scene, const Box &bounds) {
     const SceneCamera &sc = scene.camera;
     if (!sc.lookAt) return OrbitCamera(bounds, sc.settings, scene.width, scene.height);
@@ -311,7 +317,7 @@ Box SceneBounds(const Scene &scene, VolumeProvider &volumes) {
     return b;
 }
 
-Image RenderScene(const Scene &sceneIn, VolumeProvider &volumes) {
+Image RenderScene(const Scene &sceneIn, VolumeProvider &volumes, const RenderOptions &options) {
     Scene scene = sceneIn;
     ApplyLinks(scene);
     Camera camera = SceneCameraFor(scene, SceneBounds(scene, volumes));
@@ -351,11 +357,12 @@ Image RenderScene(const Scene &sceneIn, VolumeProvider &volumes) {
             if (g.visible)
                 for (const Channel &c : g.channels) all.channels.push_back(c);
         all.tone = ToneParams{};
-        combined = RenderGroup(scene, all, volumes, camera, &meshes);
+        combined = RenderGroup(scene, options, all, volumes, camera, &meshes);
     } else {
         std::vector<Image> groups;
         for (const Group &g : scene.layers)
-            if (g.visible) groups.push_back(RenderGroup(scene, g, volumes, camera, &meshes));
+            if (g.visible)
+                groups.push_back(RenderGroup(scene, options, g, volumes, camera, &meshes));
         if (!groups.empty()) {
             combined = groups.back();
             for (size_t i = groups.size() - 1; i-- > 0;)

@@ -12,10 +12,12 @@
 #include <memory>
 #include <vector>
 
+#include "core/dataset.h"
 #include "core/image.h"
 #include "core/mesh.h"
 #include "core/scene.h"
 #include "raymarch/embree_scene.h"
+#include "render/render_options.h"
 
 namespace fluoray {
 
@@ -29,6 +31,10 @@ class VolumeProvider {
     // The mesh geometry of a file (Scene::meshes; look and transform come from the
     // scene). Throws fluoray::Error naming the file; the default has no mesh reader.
     virtual const Mesh &GetMesh(const std::string &file);
+    // What a data file holds (size, channels, time points, spacing), from its header
+    // where the provider can. Throws fluoray::Error naming the file; the default has no
+    // reader.
+    virtual DatasetInfo Info(const std::string &file);
 
     // The BVH of the last mesh set rendered (RenderScene), kept so that the frames of a
     // movie with the same meshes build it once. Not for other callers.
@@ -44,6 +50,8 @@ Camera SceneCameraFor(const Scene &scene, const Box &bounds);
 // World bounds of every visible channel's volume (their union).
 Box SceneBounds(const Scene &scene, VolumeProvider &volumes);
 
-Image RenderScene(const Scene &scene, VolumeProvider &volumes);
+// The frame: the one path from a scene to an image that the CLI, the service and the
+// Python module share. Throws fluoray::Error (naming the file) when a volume cannot be read.
+Image RenderScene(const Scene &scene, VolumeProvider &volumes, const RenderOptions &options = {});
 
 }  // namespace fluoray

@@ -1,4 +1,4 @@
-#include "cli/lazy_provider.h"
+#include "api/lazy_provider.h"
 
 #include <algorithm>
 #include <chrono>
@@ -8,7 +8,7 @@
 #include "core/error.h"
 #include "io/obj.h"
 
-namespace fluoray::cli {
+namespace fluoray {
 
 void LazyProvider::Open(const std::vector<std::string> &files, const ReadOptions &options) {
     std::vector<std::string> fresh;
@@ -76,6 +76,11 @@ const Volume &LazyProvider::Get(const VolumeRef &ref, int frame) {
     return it->second;
 }
 
+DatasetInfo LazyProvider::Info(const std::string &file) {
+    Open({file});
+    return Dataset(file).Info();
+}
+
 const Mesh &LazyProvider::GetMesh(const std::string &file) {
     auto it = meshes_.find(file);
     if (it == meshes_.end()) it = meshes_.emplace(file, ReadMesh(file)).first;
@@ -111,4 +116,4 @@ uint64_t DefaultCacheBytes() {
     return uint64_t(1) << 30;
 }
 
-}  // namespace fluoray::cli
+}  // namespace fluoray

@@ -16,7 +16,7 @@
 #include "io/lazy_dataset.h"
 #include "render/scene_renderer.h"
 
-namespace fluoray::cli {
+namespace fluoray {
 
 class LazyProvider : public VolumeProvider {
   public:
@@ -32,6 +32,8 @@ class LazyProvider : public VolumeProvider {
     const Volume &Get(const VolumeRef &ref, int frame) override;
     // Meshes are read once (io/obj.h) and kept for the whole movie.
     const Mesh &GetMesh(const std::string &file) override;
+    // Opens the file (headers only) if the movie has not yet.
+    DatasetInfo Info(const std::string &file) override;
     // Lets go of the frames handed out since the last call (call between movie frames).
     void ReleaseFrames() {
         pins_.clear();
@@ -63,4 +65,4 @@ class LazyProvider : public VolumeProvider {
 // A default cache budget: a quarter of MemAvailable (/proc/meminfo), 1 GiB when unknown.
 uint64_t DefaultCacheBytes();
 
-}  // namespace fluoray::cli
+}  // namespace fluoray

@@ -9,13 +9,16 @@
 #include <CLI/CLI.hpp>
 
 #include "core/camera.h"
+#include "core/dataset.h"
 #include "core/scene.h"
 #include "core/transfer_function.h"
-#include "raymarch/march_settings.h"
+#include "io/keyframes.h"
+#include "render/render_options.h"
+#include "render/scene_renderer.h"
 
 namespace fluoray::cli {
 
-struct RenderOptions {
+struct RenderFlags {
     std::string output;
     int channel = -1;  // -1: all channels
     int frame = 0;
@@ -28,7 +31,7 @@ struct RenderOptions {
     bool ortho = false;
     double zoom = 1.0;
     std::string interpolation = "linear";
-    std::string engine = "fast";    // or "reference" (Scene::referenceEngine)
+    std::string engine = "fast";    // or "reference" (render/render_options.h)
     std::vector<float> color;       // R,G,B
     std::vector<float> background;  // R,G,B
     int threads = 0;
@@ -49,38 +52,37 @@ struct RenderOptions {
 };
 
 // Registers the options on a subcommand. `withOutput`: adds -o/--output (required).
-void AddRenderOptions(CLI::App *cmd, RenderOptions &opt, bool withOutput = true);
+void AddRenderFlags(CLI::App *cmd, RenderFlags &opt, bool withOutput = true);
 
 // Validated pieces; each throws fluoray::Error naming the flag on a bad value.
 void ParseSize(const std::string &text, int *width, int *height);
-CameraSettings MakeCameraSettings(const RenderOptions &opt);
-MarchSettings MakeMarchSettings(const RenderOptions &opt);
+CameraSettings MakeCameraSettings(const RenderFlags &opt);
+// --mode, --interpolation and the colour-map flags applied to a channel.
+void ApplyChannelFlags(const RenderFlags &opt, Channel *channel);
 void CheckTransferFunction(const TransferFunction &tf);
 // --mesh FILE[:r,g,b[,alpha]] as a scene mesh layer (colour replaces the file's materials;
 // alpha defaults to FluoRender's 0.7).
 MeshLayer ParseMeshOption(const std::string &text);
 
-}  // namespace fluoray::cli
+// The scene a data file's flags describe: DefaultScene (api/default_scene.h) with every
+// given flag applied (camera, mode, transfer function, colours, group mode and tone,
+// overlays, size). `infos[i]` describes `files[i]`. Errors name the flag.
+Scene SceneFromFlags(const std::vector<std::string> &files, const std::vector<DatasetInfo> &infos,
+                     const RenderFlags &flags);
 
-#include "core/scene.h"
-#include "render/scene_renderer.h"
+// The render options the flags choose (--engine).
+RenderOptions RenderOptionsFromFlags(const RenderFlags &flags);
 
-namespace fluoray {
-struct Dataset;
-}
+// The scene of a render or movie input: a data file's SceneFromFlags, or a scene file's
+// or project's scene (api/open_scene.h) with --size and --frame applied when given on
+// `cmd`. A scene file's key frames go to *keyframes when not null.
+Scene SceneFromInput(const std::string &input, VolumeProvider &volumes, const RenderFlags &flags,
+                     const CLI::App &cmd, std::vector<Keyframe> *keyframes);
 
-namespace fluoray::cli {
+// Checks -o's type against --bits.
+void CheckOutput(const RenderFlags &flags);
 
-// The default scene FluoRender builds for data files (spec section 6-7): all channels in
-// one composite group (or --channel alone), red/green/blue/white, the options applied.
-Scene SceneFromOptions(const std::vector<std::string> &files,
-                       const std::vector<const Dataset *> &datasets, const RenderOptions &opt);
-
-// Applies command-line overrides that make sense on a loaded scene file (size, threads,
-// view, background) when given explicitly.
-void CheckOutput(const RenderOptions &opt);
-
-// Renders and writes opt.output; prints one line saying what was written.
-void RenderAndWrite(const Scene &scene, VolumeProvider &volumes, const RenderOptions &opt);
+// Renders and writes flags.output; prints one line saying what was written.
+void RenderAndWrite(const Scene &scene, VolumeProvider &volumes, const RenderFlags &flags);
 
 }  // namespace fluoray::cli

@@ -1,14 +1,43 @@
-#include "cli/render_options.h"
+#include "cli/render_flags.h"
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 
+#include "api/default_scene.h"
+#include "api/open_scene.h"
 #include "core/error.h"
+#include "core/parallel.h"
+#include "io/image_io.h"
 
 namespace fluoray::cli {
 
-void AddRenderOptions(CLI::App *cmd, RenderOptions &o, bool withOutput) {
+namespace {
+
+glm::vec3 Components(const std::vector<float> &v, const char *flag, float lo, float hi) {
+    if (v.size() != 1 && v.size() != 3)
+        throw Error(std::string(flag) + ": give one value or R,G,B");
+    glm::vec3 c = v.size() == 1 ? glm::vec3(v[0]) : glm::vec3(v[0], v[1], v[2]);
+    for (int i = 0; i < 3; ++i)
+        if (!(c[i] >= lo && c[i] <= hi))
+            throw Error(std::string(flag) + ": " + std::to_string(c[i]) + " is outside " +
+                        std::to_string(lo) + " to " + std::to_string(hi));
+    return c;
+}
+
+ToneParams GroupTone(const RenderFlags &o) {
+    ToneParams t;
+    if (!o.gamma.empty()) t.gamma = 1.0f / Components(o.gamma, "--gamma", 0.1f, 4.0f);
+    if (!o.brightness.empty()) t.brightness = Components(o.brightness, "--brightness", 0.0f, 2.0f);
+    if (!o.equalize.empty()) t.equalize = Components(o.equalize, "--equalize", 0.0f, 1.0f);
+    return t;
+}
+
+}  // namespace
+
+void AddRenderFlags(CLI::App *cmd, RenderFlags &o, bool withOutput) {
     if (withOutput)
         cmd->add_option("-o,--output", o.output,
                         "Output image: .png (8-bit, or --bits 16), .tif (float32, or --bits 16), "
@@ -91,7 +120,7 @@ void ParseSize(const std::string &text, int *w, int *h) {
     *w = a, *h = b;
 }
 
-CameraSettings MakeCameraSettings(const RenderOptions &o) {
+CameraSettings MakeCameraSettings(const RenderFlags &o) {
     CameraSettings cs;
     auto given = [](double v) { return !std::isnan(v); };
     if (given(o.azimuth) || given(o.elevation) || given(o.roll))
@@ -112,21 +141,22 @@ CameraSettings MakeCameraSettings(const RenderOptions &o) {
     return cs;
 }
 
-MarchSettings MakeMarchSettings(const RenderOptions &o) {
-    MarchSettings ms;
-    if (!ParseRenderMode(o.mode.c_str(), &ms.mode))
+void ApplyChannelFlags(const RenderFlags &o, Channel *ch) {
+    if (!ParseRenderMode(o.mode.c_str(), &ch->mode))
         throw Error("--mode: unknown \"" + o.mode + "\"");
-    ms.interpolation =
+    ch->interpolation =
         o.interpolation == "nearest" ? Interpolation::Nearest : Interpolation::Linear;
-    if (!ParseColormapSource(o.colormapSource.c_str(), &ms.colormapSource))
+    if (!ParseColormapName(o.colormap, &ch->colormap.name))
+        throw Error("--colormap: unknown \"" + o.colormap + "\"");
+    ch->colormap.inverse = o.colormapInverse;
+    if (!ParseColormapSource(o.colormapSource.c_str(), &ch->colormap.source))
         throw Error("--colormap-source: unknown \"" + o.colormapSource + "\"");
     if (o.colormapRange.size() == 2) {
-        ms.colormapLow = o.colormapRange[0];
-        ms.colormapHigh = o.colormapRange[1];
-        if (!(ms.colormapHigh != ms.colormapLow))
+        ch->colormap.low = o.colormapRange[0];
+        ch->colormap.high = o.colormapRange[1];
+        if (!(ch->colormap.high != ch->colormap.low))
             throw Error("--colormap-range: LO and HI must differ");
     }
-    return ms;
 }
 
 MeshLayer ParseMeshOption(const std::string &text) {
@@ -178,6 +208,87 @@ void CheckTransferFunction(const TransferFunction &tf) {
     range("--low-shading", tf.lowShading, 0.0f, 2.0f);
     range("--high-shading", tf.highShading, 0.0f, 100.0f);
     for (int i = 0; i < 3; ++i) range("--color", tf.color[i], 0.0f, 1.0f);
+}
+
+Scene SceneFromFlags(const std::vector<std::string> &files, const std::vector<DatasetInfo> &infos,
+                     const RenderFlags &o) {
+    CheckTransferFunction(o.tf);
+    for (size_t f = 0; f < infos.size(); ++f) {
+        if (o.frame < 0 || o.frame >= infos[f].frames)
+            throw Error("--frame: " + std::to_string(o.frame) + " is outside 0 to " +
+                        std::to_string(infos[f].frames - 1) + " (" + files[f] + ")");
+        if (o.channel >= infos[f].channels || o.channel < -1)
+            throw Error("--channel: " + std::to_string(o.channel) + " is outside 0 to " +
+                        std::to_string(infos[f].channels - 1) + " (" + files[f] + ")");
+    }
+    Scene scene = DefaultScene(files, infos, o.channel);
+    scene.frame = o.frame;
+    scene.camera.settings = MakeCameraSettings(o);
+    if (o.background.size() == 3)
+        scene.background = {o.background[0], o.background[1], o.background[2]};
+    Group &g = scene.layers.front();
+    if (!ParseGroupMode(o.channelMode.c_str(), &g.mode))
+        throw Error("--channel-mode: unknown \"" + o.channelMode + "\"");
+    g.tone = GroupTone(o);
+    for (Channel &ch : g.channels) {
+        const glm::vec3 defaultColor = ch.tf.color;
+        ch.tf = o.tf;
+        ch.tf.color =
+            o.color.size() == 3 ? glm::vec3(o.color[0], o.color[1], o.color[2]) : defaultColor;
+        ApplyChannelFlags(o, &ch);
+        ch.shadingOverlay = o.shadingOverlay;
+        if (o.shadow >= 0.0f) {
+            if (o.shadow > 1.0f) throw Error("--shadow: intensity must be 0 to 1");
+            ch.shadow.enabled = true;
+            ch.shadow.intensity = o.shadow;
+        }
+    }
+    if (!o.size.empty()) ParseSize(o.size, &scene.width, &scene.height);
+    return scene;
+}
+
+Scene SceneFromInput(const std::string &input, VolumeProvider &volumes, const RenderFlags &flags,
+                     const CLI::App &cmd, std::vector<Keyframe> *keyframes) {
+    if (InputKindOf(input) == InputKind::DataFile)
+        return SceneFromFlags({input}, {volumes.Info(input)}, flags);
+    OpenedScene opened = OpenScene(input, volumes);
+    for (const std::string &w : opened.warnings)
+        std::fprintf(stderr, "fluoray: warning: %s\n", w.c_str());
+    // Explicit flags that make sense on a scene override it.
+    if (cmd.count("--size")) ParseSize(flags.size, &opened.scene.width, &opened.scene.height);
+    if (cmd.count("--frame")) opened.scene.frame = flags.frame;
+    if (keyframes) *keyframes = std::move(opened.keyframes);
+    return opened.scene;
+}
+
+RenderOptions RenderOptionsFromFlags(const RenderFlags &o) {
+    RenderOptions options;
+    if (!ParseEngine(o.engine, &options.engine))
+        throw Error("--engine: unknown \"" + o.engine + "\"");
+    return options;
+}
+
+void CheckOutput(const RenderFlags &o) {
+    if (!IsImageExtension(o.output))
+        throw Error(o.output + ": unknown output type (use .png, .tif or .exr)");
+    if (o.bits == 16 && std::filesystem::path(o.output).extension() == ".exr")
+        throw Error("--bits 16: EXR output is always float32");
+}
+
+void RenderAndWrite(const Scene &scene, VolumeProvider &volumes, const RenderFlags &o) {
+    CheckOutput(o);
+    SetThreadCount(o.threads);
+    auto start = std::chrono::steady_clock::now();
+    Image img = RenderScene(scene, volumes, RenderOptionsFromFlags(o));
+    double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    WriteOptions wo;
+    wo.bits = o.bits;
+    WriteImage(o.output, img, wo);
+    size_t channels = 0;
+    for (const Group &g : scene.layers) channels += g.channels.size();
+    std::printf("wrote %s (%dx%d, %zu channel%s, %.0f ms on %d threads)\n", o.output.c_str(),
+                img.width, img.height, channels, channels == 1 ? "" : "s", ms, ThreadCount());
 }
 
 }  // namespace fluoray::cli

@@ -1,14 +1,14 @@
-#include "cli/dataset_provider.h"
+#include "api/dataset_provider.h"
 
 #include "core/error.h"
 #include "io/format.h"
 #include "io/obj.h"
 
-namespace fluoray::cli {
+namespace fluoray {
 
 const Dataset &DatasetProvider::Load(const std::string &file) {
     auto it = datasets_.find(file);
-    if (it == datasets_.end()) it = datasets_.emplace(file, ReadDataset(file)).first;
+    if (it == datasets_.end()) it = datasets_.emplace(file, ReadDataset(file, options_)).first;
     return it->second;
 }
 
@@ -44,4 +44,4 @@ const Volume &DatasetProvider::Get(const VolumeRef &ref, int frame) {
     return it->second;
 }
 
-}  // namespace fluoray::cli
+}  // namespace fluoray

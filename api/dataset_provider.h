@@ -6,12 +6,15 @@
 #include <tuple>
 
 #include "core/dataset.h"
+#include "io/format.h"
 #include "render/scene_renderer.h"
 
-namespace fluoray::cli {
+namespace fluoray {
 
 class DatasetProvider : public VolumeProvider {
   public:
+    // `options` apply to every file read (series, scene, f32 range, default spacing).
+    explicit DatasetProvider(const ReadOptions &options = {}) : options_(options) {}
     // Reads (once) and returns the dataset of a file.
     const Dataset &Load(const std::string &file);
     // Registers a dataset made in memory (the demo's phantom) under a name.
@@ -19,12 +22,14 @@ class DatasetProvider : public VolumeProvider {
     const Volume &Get(const VolumeRef &ref, int frame) override;
     // Reads (once) a mesh file with io/obj.h.
     const Mesh &GetMesh(const std::string &file) override;
+    DatasetInfo Info(const std::string &file) override { return Load(file).info; }
 
   private:
+    ReadOptions options_;
     std::map<std::string, Dataset> datasets_;
     std::map<std::string, Mesh> meshes_;
     // Copies of volumes whose VolumeRef overrides the voxel size, by (file, channel, time).
     std::map<std::tuple<std::string, int, int>, Volume> respaced_;
 };
 
-}  // namespace fluoray::cli
+}  // namespace fluoray

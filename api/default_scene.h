@@ -1,0 +1,26 @@
+// The scene FluoRender builds when it opens data files (spec sections 1, 6 and 7): what
+// `fluoray render FILE`, a new `fluoray serve` session and `fluoray.Scene.from_data` show
+// before anyone changes a parameter. Front doors apply their own overrides on top.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/dataset.h"
+#include "core/scene.h"
+
+namespace fluoray {
+
+// Every channel of each file (or only `channel`, when ≥ 0) in one composite group named
+// "default", in file then channel order, with FluoRender's colours (one channel white;
+// several red, green, blue, then white), the shipped transfer function, DVR, and an
+// image 512 pixels on the long side with the first file's x-y aspect. `infos[i]`
+// describes `files[i]`. Throws fluoray::Error naming the file when `channel` is not one
+// of its channels or a file has none.
+Scene DefaultScene(const std::vector<std::string> &files, const std::vector<DatasetInfo> &infos,
+                   int channel = -1);
+
+// The default image size for a volume of `info`: 512 on the long side, its x-y aspect.
+void DefaultImageSize(const DatasetInfo &info, int *width, int *height);
+
+}  // namespace fluoray

@@ -1,0 +1,58 @@
+#include "api/open_scene.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "api/default_scene.h"
+#include "core/error.h"
+#include "io/scene_file.h"
+#include "io/vrp.h"
+
+namespace fluoray {
+
+InputKind InputKindOf(const std::string &path) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return char(std::tolower(c)); });
+    if (ext == ".json") return InputKind::SceneFile;
+    if (IsProjectFile(path)) return InputKind::Project;
+    return InputKind::DataFile;
+}
+
+OpenedScene OpenScene(const std::string &path, VolumeProvider &volumes) {
+    OpenedScene out;
+    out.kind = InputKindOf(path);
+    switch (out.kind) {
+        case InputKind::SceneFile: {
+            std::ifstream in(path, std::ios::binary);
+            if (!in) throw FileError(path, "cannot open scene file");
+            std::stringstream text;
+            text << in.rdbuf();
+            out.keyframes = ParseKeyframes(text.str(), path);
+            std::string dir = std::filesystem::path(path).parent_path().string();
+            out.scene =
+                ParseScene(WithoutKeyframes(text.str(), path), path, dir.empty() ? "." : dir);
+            break;
+        }
+        case InputKind::Project:
+            out.scene = ReadProject(path, &out.warnings);
+            break;
+        case InputKind::DataFile:
+            out.scene = DefaultScene({path}, {volumes.Info(path)});
+            break;
+    }
+    return out;
+}
+
+std::vector<std::string> SceneFiles(const Scene &scene) {
+    std::vector<std::string> files;
+    for (const Group &g : scene.layers)
+        for (const Channel &c : g.channels)
+            if (std::find(files.begin(), files.end(), c.source.file) == files.end())
+                files.push_back(c.source.file);
+    return files;
+}
+
+}  // namespace fluoray
