@@ -2,7 +2,7 @@
 
 #include "core/error.h"
 #include "io/format.h"
-#include "io/obj.h"
+#include "io/mesh_file.h"
 
 namespace fluoray {
 

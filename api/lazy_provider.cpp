@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "core/error.h"
-#include "io/obj.h"
+#include "io/mesh_file.h"
 
 namespace fluoray {
 

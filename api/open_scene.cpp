@@ -7,15 +7,14 @@
 
 #include "api/default_scene.h"
 #include "core/error.h"
+#include "core/text.h"
 #include "io/scene_file.h"
 #include "io/vrp.h"
 
 namespace fluoray {
 
 InputKind InputKindOf(const std::string &path) {
-    std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(),
-                   [](unsigned char c) { return char(std::tolower(c)); });
+    const std::string ext = Lower(std::filesystem::path(path).extension().string());
     if (ext == ".json") return InputKind::SceneFile;
     if (IsProjectFile(path)) return InputKind::Project;
     return InputKind::DataFile;

@@ -35,6 +35,7 @@
 #include "bench/isosurface.h"
 #include "core/parallel.h"
 #include "io/format.h"
+#include "io/mesh_file.h"
 #include "io/obj.h"
 #include "raymarch/embree_scene.h"
 #include "raymarch/fast_march.h"

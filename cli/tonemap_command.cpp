@@ -10,6 +10,7 @@
 
 #include "cli/command.h"
 #include "core/error.h"
+#include "core/text.h"
 #include "imagespace/tone_map.h"
 #include "io/image_io.h"
 
@@ -21,11 +22,6 @@ struct TonemapOptions {
     std::string input, output;
     std::string gamma = "1", luminance = "1", equalize = "0";
 };
-
-std::string Lower(std::string s) {
-    for (char &c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
-    return s;
-}
 
 // EXR or TIFF by extension (the formats that keep float colour).
 bool IsFloatImagePath(const std::string &path) {

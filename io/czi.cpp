@@ -2,13 +2,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <set>
 
 #include <pugixml.hpp>
 
-#include "io/raw.h"
+#include "core/error.h"
+#include "core/text.h"
+#include "io/decompress.h"
+#include "io/file_bytes.h"
+#include "io/samples.h"
 #include "io/span_reader.h"
 
 namespace fluoray {

@@ -10,9 +10,10 @@
 #include <fstream>
 
 #include "core/error.h"
+#include "core/text.h"
 #include "io/czi.h"
-#include "io/nd2.h"
 #include "io/lsm.h"
+#include "io/nd2.h"
 #include "io/nrrd.h"
 #include "io/oib.h"
 #include "io/oif.h"
@@ -41,12 +42,8 @@ struct FormatReader {
 
 // One line per format ReadDataset can read.
 const FormatReader kReaders[] = {
-    {"tiff", ReadTiffDataset},
-    {"nrrd", ReadNrrd},
-    {"czi", ReadCzi},
-    {"nd2", ReadNd2},
-    {"oib", ReadOib},
-    {"oif", ReadOif},
+    {"tiff", ReadTiffDataset}, {"nrrd", ReadNrrd}, {"czi", ReadCzi},
+    {"nd2", ReadNd2},          {"oib", ReadOib},   {"oif", ReadOif},
 };
 
 struct Magic {
@@ -73,12 +70,6 @@ const std::pair<const char *, const char *> kExtensions[] = {
     {".btf", "tiff"},      {".lsm", "tiff"},     {".nrrd", "nrrd"}, {".nhdr", "nrrd"},
     {".czi", "czi"},       {".oib", "oib"},      {".oif", "oif"},   {".nd2", "nd2"},
 };
-
-std::string Lower(std::string s) {
-    std::transform(s.begin(), s.end(), s.begin(),
-                   [](unsigned char c) { return char(std::tolower(c)); });
-    return s;
-}
 
 }  // namespace
 
@@ -115,8 +106,9 @@ void ApplySpacingDefaults(Dataset &ds) {
     if (calibrated.find('z') == std::string::npos) s.z = spec.z;
     info.spacing = s;
     for (Volume &v : ds.volumes) v.spacing = s;
-    info.extra.push_back({"spacing", "axes the file does not calibrate take FluoRender's "
-                                     "default (1, 1, 3)"});
+    info.extra.push_back({"spacing",
+                          "axes the file does not calibrate take FluoRender's "
+                          "default (1, 1, 3)"});
 }
 
 namespace {

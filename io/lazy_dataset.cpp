@@ -6,7 +6,7 @@
 #include <tuple>
 
 #include "core/error.h"
-#include "io/raw.h"
+#include "core/text.h"
 #include "io/series.h"
 #include "io/tiff.h"
 #include "io/tiff_frames.h"

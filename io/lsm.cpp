@@ -1,8 +1,13 @@
 #include "io/lsm.h"
 
 #include <cmath>
+#include <cstring>
 
+#include "core/error.h"
+#include "io/decompress.h"
+#include "io/file_bytes.h"
 #include "io/plane_copy.h"
+#include "io/samples.h"
 
 namespace fluoray {
 

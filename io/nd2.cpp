@@ -4,7 +4,10 @@
 #include <cmath>
 #include <map>
 
-#include "io/raw.h"
+#include "core/error.h"
+#include "io/decompress.h"
+#include "io/file_bytes.h"
+#include "io/samples.h"
 
 namespace fluoray {
 

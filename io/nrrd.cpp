@@ -9,7 +9,11 @@
 #include <memory>
 #include <sstream>
 
-#include "io/raw.h"
+#include "core/error.h"
+#include "core/text.h"
+#include "io/decompress.h"
+#include "io/file_bytes.h"
+#include "io/samples.h"
 #include "io/span_reader.h"
 
 namespace fluoray {

@@ -1,10 +1,13 @@
 #include "io/oib.h"
 
 #include <algorithm>
+#include <cstring>
 #include <set>
 
+#include "core/error.h"
+#include "core/text.h"
+#include "io/file_bytes.h"
 #include "io/oif.h"
-#include "io/raw.h"
 #include "io/tiff.h"
 
 namespace fluoray {

@@ -5,7 +5,12 @@
 #include <filesystem>
 #include <set>
 
+#include "core/error.h"
+#include "core/text.h"
+#include "io/decompress.h"
+#include "io/file_bytes.h"
 #include "io/plane_copy.h"
+#include "io/samples.h"
 
 namespace fluoray {
 

@@ -1,13 +1,18 @@
 #include "io/ome_tiff.h"
 
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <memory>
 #include <set>
 
 #include <pugixml.hpp>
 
+#include "core/error.h"
+#include "core/text.h"
+#include "io/decompress.h"
 #include "io/plane_copy.h"
+#include "io/samples.h"
 
 namespace fluoray {
 

@@ -1,4 +1,6 @@
 #include "io/plane_copy.h"
+#include "core/error.h"
+#include "io/samples.h"
 
 #include <algorithm>
 #include <bit>

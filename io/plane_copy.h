@@ -5,7 +5,7 @@
 
 #include <vector>
 
-#include "io/raw.h"
+#include "io/samples.h"
 #include "io/span_reader.h"
 #include "io/tiff.h"
 

@@ -1,11 +1,14 @@
 #include "io/series.h"
 
 #include <algorithm>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <set>
 
-#include "io/raw.h"
+#include "core/error.h"
+#include "core/text.h"
+#include "io/samples.h"
 
 namespace fluoray {
 

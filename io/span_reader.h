@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "core/dataset.h"
+#include "io/samples.h"
 
 namespace fluoray {
 

@@ -27,6 +27,7 @@
 #include "core/error.h"
 #include "core/math.h"
 #include "io/plane_copy.h"
+#include "io/samples.h"
 #include "io/tiff.h"
 #include "io/tiff_calibration.h"
 

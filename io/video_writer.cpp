@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/text.h"
 
 namespace fluoray {
 
@@ -33,9 +34,7 @@ std::string Quote(const std::string &s) {
 }  // namespace
 
 bool IsVideoFile(const std::string &path) {
-    std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(),
-                   [](unsigned char c) { return char(std::tolower(c)); });
+    const std::string ext = Lower(std::filesystem::path(path).extension().string());
     return ext == ".mp4" || ext == ".mov" || ext == ".mkv";
 }
 

@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "core/fluorender_camera.h"
+#include "core/text.h"
 
 namespace fluoray {
 
@@ -28,13 +29,6 @@ struct Section {
     std::map<std::string, Entry> keys;
     std::vector<std::string> order;  // keys in file order, for messages
 };
-
-std::string Trim(const std::string &s) {
-    size_t a = s.find_first_not_of(" \t\r");
-    if (a == std::string::npos) return "";
-    size_t b = s.find_last_not_of(" \t\r");
-    return s.substr(a, b - a + 1);
-}
 
 // wxFileConfig's value escapes: a quoted value loses its quotes; \\ \" \t \n \r.
 std::string UnescapeValue(const std::string &raw) {

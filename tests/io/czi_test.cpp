@@ -4,6 +4,7 @@
 #include "io/czi.h"
 
 #include <zstd.h>
+#include <cstring>
 
 #include <gtest/gtest.h>
 

@@ -4,6 +4,7 @@
 // (soft-matter/pims_nd2, BSD-3-Clause-style).
 #include "io/nd2.h"
 
+#include <cstring>
 #include <map>
 
 #include <gtest/gtest.h>

@@ -6,7 +6,10 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "io/mesh_file.h"
 #include "io/obj.h"
+#include "io/ply.h"
+#include "io/stl.h"
 #include "io/test_util.h"
 
 using namespace fluoray;

@@ -13,7 +13,7 @@
 #include "core/error.h"
 #include "io/io_test_util.h"
 #include "io/plane_copy.h"
-#include "io/raw.h"
+#include "io/samples.h"
 #include "io/test_util.h"  // WriteTiff
 #include "io/tiff.h"
 

@@ -9,8 +9,11 @@
 
 #include "core/error.h"
 #include "core/phantom.h"
+#include "io/mesh_file.h"
 #include "io/obj.h"
+#include "io/ply.h"
 #include "io/scene_file.h"
+#include "io/stl.h"
 #include "io/test_util.h"
 #include "raymarch/depth_group.h"
 #include "raymarch/embree_scene.h"

@@ -1,20 +1,14 @@
-#include "io/raw.h"
+#include "io/samples.h"
 
-#include <bzlib.h>
-#include <fcntl.h>
 #include <sys/mman.h>
-#include <sys/stat.h>
-#include <unistd.h>
-#include <zlib.h>
-#include <zstd.h>
 
 #include <algorithm>
 #include <bit>
-#include <cerrno>
-#include <charconv>
 #include <cmath>
-#include <cstdio>
+#include <cstring>
 #include <limits>
+
+#include "core/error.h"
 
 namespace fluoray {
 
@@ -76,162 +70,6 @@ VoxelType StorageType(SampleType type) {
             return VoxelType::F32;
     }
 }
-
-// MappedFile ---------------------------------------------------------------------------
-
-MappedFile::MappedFile(const std::string &path) : path_(path) {
-    int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) throw FileError(path, std::string("cannot open: ") + std::strerror(errno));
-    struct stat st;
-    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-        ::close(fd);
-        throw FileError(path, "not a regular file");
-    }
-    size_ = size_t(st.st_size);
-    if (size_ > 0) {
-        void *p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd, 0);
-        if (p == MAP_FAILED) {
-            ::close(fd);
-            throw FileError(path, std::string("cannot map: ") + std::strerror(errno));
-        }
-        data_ = static_cast<const uint8_t *>(p);
-    }
-    ::close(fd);
-}
-
-MappedFile::~MappedFile() {
-    if (data_) ::munmap(const_cast<uint8_t *>(data_), size_);
-}
-
-void ByteView::Check(uint64_t offset, uint64_t count, const char *what) const {
-    if (offset > size_ || count > size_ - offset)
-        throw FileError(name_, std::string("truncated: ") + what + " at offset " +
-                                   std::to_string(offset) + " (+" + std::to_string(count) +
-                                   " bytes) lies past the end (" + std::to_string(size_) +
-                                   " bytes)");
-}
-
-// Decompression ------------------------------------------------------------------------
-
-uint64_t MaxInflatedBytes(uint64_t srcBytes) {
-    uint64_t m = (uint64_t(1) << 40);
-    if (srcBytes > m / 1032) return m;
-    return srcBytes * 1032 + (1u << 20);
-}
-
-void InflateExact(const std::string &name, const uint8_t *src, size_t srcBytes, void *dst,
-                  size_t dstBytes) {
-    z_stream zs{};
-    if (inflateInit2(&zs, 15 + 32) != Z_OK) throw FileError(name, "zlib: cannot initialise");
-    uint8_t *out = static_cast<uint8_t *>(dst);
-    // zlib counts in uInt: feed and drain in pieces of at most 1 GiB. Once the output is
-    // full, a one-byte probe tells a stream that ends from one that holds more.
-    const size_t kStep = size_t(1) << 30;
-    size_t inPos = 0, outPos = 0;
-    uint8_t probe;
-    bool probing = false;
-    int ret = Z_OK;
-    while (true) {
-        if (zs.avail_in == 0 && inPos < srcBytes) {
-            zs.next_in = const_cast<Bytef *>(src + inPos);
-            zs.avail_in = uInt(std::min(srcBytes - inPos, kStep));
-            inPos += zs.avail_in;
-        }
-        if (zs.avail_out == 0) {
-            probing = outPos == dstBytes;
-            size_t n = probing ? 1 : std::min(dstBytes - outPos, kStep);
-            zs.next_out = probing ? &probe : out + outPos;
-            zs.avail_out = uInt(n);
-            if (!probing) outPos += n;
-        }
-        ret = inflate(&zs, Z_NO_FLUSH);
-        if (probing && zs.avail_out == 0) {
-            inflateEnd(&zs);
-            throw FileError(name, "compressed data hold more than the expected " +
-                                      std::to_string(dstBytes) + " bytes");
-        }
-        if (ret == Z_STREAM_END) {
-            // Concatenated gzip members: go on when another member header follows.
-            size_t left = zs.avail_in + (srcBytes - inPos);
-            const uint8_t *next = zs.next_in;
-            if (left >= 2 && zs.avail_in >= 2 && next[0] == 0x1f && next[1] == 0x8b &&
-                !(outPos == dstBytes && zs.avail_out == 0) && inflateReset(&zs) == Z_OK)
-                continue;
-            break;
-        }
-        if (ret != Z_OK) break;
-    }
-    size_t produced = probing ? dstBytes : outPos - zs.avail_out;
-    std::string msg = zs.msg ? zs.msg : "";
-    inflateEnd(&zs);
-    if (ret != Z_STREAM_END && ret != Z_BUF_ERROR)
-        throw FileError(name, "corrupt zlib/gzip data" + (msg.empty() ? "" : ": " + msg));
-    if (produced != dstBytes)
-        throw FileError(name, "truncated: compressed data hold " + std::to_string(produced) +
-                                  " bytes, expected " + std::to_string(dstBytes));
-}
-
-void Bunzip2(const std::string &name, const uint8_t *src, size_t srcBytes, size_t expected,
-             std::vector<uint8_t> *dst) {
-    bz_stream bs{};
-    if (BZ2_bzDecompressInit(&bs, 0, 0) != BZ_OK) throw FileError(name, "bzip2: cannot initialise");
-    // The output grows only as the stream produces bytes (bzip2's ratio has no useful
-    // bound), up to `expected`; one byte of slack tells "more than expected".
-    const size_t kStep = size_t(1) << 30;
-    dst->assign(std::min<size_t>(expected + 1, size_t(16) << 20), 0);
-    size_t inPos = 0, outPos = 0;
-    int ret = BZ_OK;
-    while (true) {
-        if (outPos == dst->size()) {
-            if (dst->size() > expected) break;
-            dst->resize(std::min<size_t>(expected + 1, std::max<size_t>(dst->size() * 2, 1)));
-        }
-        size_t inChunk = std::min(srcBytes - inPos, kStep);
-        size_t outChunk = std::min(dst->size() - outPos, kStep);
-        bs.next_in = reinterpret_cast<char *>(const_cast<uint8_t *>(src + inPos));
-        bs.avail_in = unsigned(inChunk);
-        bs.next_out = reinterpret_cast<char *>(dst->data() + outPos);
-        bs.avail_out = unsigned(outChunk);
-        ret = BZ2_bzDecompress(&bs);
-        size_t produced = outChunk - bs.avail_out, consumed = inChunk - bs.avail_in;
-        inPos += consumed;
-        outPos += produced;
-        if (ret == BZ_STREAM_END) {
-            // Concatenated bzip2 streams (as pbzip2 writes them).
-            if (srcBytes - inPos >= 3 && std::memcmp(src + inPos, "BZh", 3) == 0) {
-                BZ2_bzDecompressEnd(&bs);
-                bs = bz_stream{};
-                if (BZ2_bzDecompressInit(&bs, 0, 0) != BZ_OK) break;
-                continue;
-            }
-            break;
-        }
-        if (ret != BZ_OK) break;
-        if (produced == 0 && consumed == 0) break;  // the input ended mid-stream
-    }
-    BZ2_bzDecompressEnd(&bs);
-    if (outPos > expected)
-        throw FileError(name, "compressed data hold more than the expected " +
-                                  std::to_string(expected) + " bytes");
-    if (ret != BZ_STREAM_END && ret != BZ_OK)
-        throw FileError(name, "corrupt bzip2 data (code " + std::to_string(ret) + ")");
-    if (outPos != expected)
-        throw FileError(name, "truncated: compressed data hold " + std::to_string(outPos) +
-                                  " bytes, expected " + std::to_string(expected));
-    dst->resize(expected);
-}
-
-void ZstdExact(const std::string &name, const uint8_t *src, size_t srcBytes, void *dst,
-               size_t dstBytes) {
-    size_t r = ZSTD_decompress(dst, dstBytes, src, srcBytes);
-    if (ZSTD_isError(r))
-        throw FileError(name, std::string("corrupt zstd data: ") + ZSTD_getErrorName(r));
-    if (r != dstBytes)
-        throw FileError(name, "truncated: zstd data hold " + std::to_string(r) +
-                                  " bytes, expected " + std::to_string(dstBytes));
-}
-
-// Sample conversion --------------------------------------------------------------------
 
 namespace {
 
@@ -410,87 +248,6 @@ void FinishDataset(Dataset *dataset, const ReadOptions &options, bool computeRan
             v.rangeMax = options.rangeMax;
         }
     }
-}
-
-// Text helpers -------------------------------------------------------------------------
-
-std::string Trim(const std::string &s) {
-    size_t a = 0, b = s.size();
-    while (a < b && std::isspace(static_cast<unsigned char>(s[a]))) ++a;
-    while (b > a && std::isspace(static_cast<unsigned char>(s[b - 1]))) --b;
-    return s.substr(a, b - a);
-}
-
-std::string Lower(std::string s) {
-    for (char &c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
-    return s;
-}
-
-bool ParseDouble(const std::string &str, double *out) {
-    std::string s = Trim(str);
-    if (s.empty()) return false;
-    std::string l = Lower(s);
-    if (l == "nan") {
-        *out = std::numeric_limits<double>::quiet_NaN();
-        return true;
-    }
-    const char *b = s.data(), *e = s.data() + s.size();
-    if (*b == '+') ++b;
-    auto r = std::from_chars(b, e, *out);
-    return r.ec == std::errc() && r.ptr == e;
-}
-
-bool ParseInt64(const std::string &str, int64_t *out) {
-    std::string s = Trim(str);
-    if (s.empty()) return false;
-    const char *b = s.data(), *e = s.data() + s.size();
-    if (*b == '+') ++b;
-    auto r = std::from_chars(b, e, *out);
-    return r.ec == std::errc() && r.ptr == e;
-}
-
-std::string FormatDouble(double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.10g", v);
-    return buf;
-}
-
-std::string DirName(const std::string &path) {
-    size_t p = path.find_last_of('/');
-    return p == std::string::npos ? std::string() : path.substr(0, p + 1);
-}
-
-std::string BaseName(const std::string &path) {
-    size_t p = path.find_last_of('/');
-    return p == std::string::npos ? path : path.substr(p + 1);
-}
-
-bool FileExists(const std::string &path) {
-    struct stat st;
-    return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
-}
-
-bool ToMicrons(const std::string &unitIn, double *scale) {
-    std::string u = Lower(Trim(unitIn));
-    if (u.size() >= 2 && u.front() == '"' && u.back() == '"') u = u.substr(1, u.size() - 2);
-    if (u == "um" || u == "micron" || u == "microns" || u == "micrometer" || u == "micrometre" ||
-        u == "\xc2\xb5m" || u == "\xce\xbcm" || u == "\xb5m")
-        *scale = 1.0;
-    else if (u == "nm" || u == "nanometer" || u == "nanometre")
-        *scale = 1e-3;
-    else if (u == "mm" || u == "millimeter" || u == "millimetre")
-        *scale = 1e3;
-    else if (u == "cm")
-        *scale = 1e4;
-    else if (u == "m" || u == "meter" || u == "metre")
-        *scale = 1e6;
-    else if (u == "pm")
-        *scale = 1e-6;
-    else if (u == "a" || u == "\xc3\x85" || u == "angstrom")
-        *scale = 1e-4;
-    else
-        return false;
-    return true;
 }
 
 }  // namespace fluoray
