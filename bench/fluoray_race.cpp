@@ -185,8 +185,8 @@ int RaceRender(const std::string &dir, RenderMode mode, Projection proj, int fra
 int RaceMain(int argc, char **argv) {
     using namespace fluoray;
     KeepLargeAllocations();  // as the fluoray executable does (cli/main.cpp)
-    // FLUORAY_RACE_NO_AVX512: the AVX2 kernel instead, to compare targets (AVX2 measured
-    // 10-15% slower on this machine).
+    // FLUORAY_RACE_NO_AVX512: the AVX2 kernel instead, to compare targets (the packet
+    // marcher is 25-35% slower with AVX2 on this machine: bench/README.md).
     if (std::getenv("FLUORAY_RACE_NO_AVX512")) hwy::DisableTargets(HWY_AVX3 | HWY_AVX3_DL);
     std::string cmd = argv[1];
     if (cmd == "--race-write" && argc >= 3) {

@@ -10,8 +10,8 @@
 // outside the timed frames; the raster is part of every frame), and the fast frame with
 // the mesh traced instead of rasterized (fast+mesh-traced). cpu_ms_per_frame is the CPU
 // time of all threads, less stretched by a busy machine than the wall time. Dvr/mesh-extra
-// gives the number, the mesh's extra time, from the two fast frames rendered in
-// pairs (BM_MeshExtra).
+// gives the mesh's extra time as a share of the frame, from the two fast frames rendered
+// in pairs (BM_MeshExtra).
 //
 //   build-bench/mesh_bench --benchmark_min_time=1
 //   FLUORAY_BENCH_SIZE=256x256x64 FLUORAY_BENCH_IMAGE=512 build-bench/mesh_bench
@@ -120,7 +120,7 @@ void BM_Frame(benchmark::State &state, Frame frame, int threads) {
     SetThreadCount(0);
 }
 
-// The number, made robust against a shared machine's drift: each iteration renders
+// The mesh's extra time, made robust against a shared machine's drift: each iteration renders
 // the fast frame and then the same frame with the mesh, back to back, so both see the
 // same load; extra_pct is the median over the pairs of (with mesh / without − 1)·100, by
 // wall time, and cpu_extra_pct the same by the CPU time of all threads. fast_ms and

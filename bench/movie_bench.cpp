@@ -1,4 +1,4 @@
-// Movie export of a 4D series (issue 7): a generated 2-channel 256x256x64 u16 series of
+// Movie export of a 4D series: a generated 2-channel 256x256x64 u16 series of
 // 210 time points (one uncompressed ImageJ TIFF each, 16 MiB, 3.4 GB in all: the paper's
 // second case study) exported at 512x512 as PNG frames through the lazy dataset, the
 // frame cache with read-ahead, RenderScene and WriteImage: the loop `fluoray movie`
@@ -72,7 +72,7 @@ std::string EnsureSeries() {
     return dir + "/bench_T000.tif";
 }
 
-// The cache-backed provider `fluoray movie` uses (cli/lazy_provider.h), cut down.
+// The cache-backed provider `fluoray movie` uses (api/lazy_provider.h), cut down.
 class CacheProvider : public VolumeProvider {
   public:
     explicit CacheProvider(FrameCache &cache) : cache_(cache) {}
@@ -94,16 +94,17 @@ class CacheProvider : public VolumeProvider {
     FramePtr pin_;
 };
 
-struct Session {
+// What both passes share: the series, its frame cache, the scene and the output folder.
+struct MovieExport {
     std::unique_ptr<LazyDataset> dataset;
     std::unique_ptr<FrameCache> cache;
     Scene scene;
     std::string outDir;
 };
 
-Session &GetSession() {
-    static Session s = [] {
-        Session s;
+MovieExport &SharedExport() {
+    static MovieExport s = [] {
+        MovieExport s;
         const std::string first = EnsureSeries();
         s.dataset = LazyDataset::Open(first);
         LazyDataset *ds = s.dataset.get();
@@ -129,7 +130,7 @@ Session &GetSession() {
 }
 
 void ExportPass(benchmark::State &state, bool cold) {
-    Session &s = GetSession();
+    MovieExport &s = SharedExport();
     const int frames = std::min(EnvInt("FLUORAY_MOVIE_FRAMES", kTimePoints), kTimePoints);
     bool dropped = false;
     if (cold) {

@@ -4,9 +4,9 @@
 //
 // Before every timed read the page cache is dropped (echo 3 > /proc/sys/vm/drop_caches,
 // needs root); when that is refused everything runs warm and the label says so.
-// The Vs rows are the figure the issue asks for: each iteration reads the file with
-// read() and then with fluoray's reader, back to back, so that both see the same machine
-// load (other developers compile on the same cores); counters disk_GBps and read_GBps
+// The Vs rows give the reader's speed as a share of the disk's: each iteration reads the
+// file with read() and then with fluoray's reader, back to back, so that both see the same
+// machine load (other builds share the cores); counters disk_GBps and read_GBps
 // are the medians over the iterations and ratio the median of the per-iteration ratios.
 // FLUORAY_BENCH_MIB changes the size; the files live in FLUORAY_BENCH_DIR (default
 // /tmp) and are removed at exit.

@@ -3,7 +3,7 @@
 // function multiversioning, an ifunc). Highway dispatches the SIMD kernels; this is for
 // plain C++ loops that are not written as SIMD but still gain from AVX-512's 32 vector
 // registers and encodings: the mesh raster's build, edge functions and depths and the
-// hits' shading (bench/README.md, session 7). AVX2 alone gained nothing there.
+// hits' shading (bench/README.md, "Design choices"). AVX2 alone gained nothing there.
 //
 // The same image on every machine: the build turns off FMA contraction (CMakeLists.txt),
 // so both clones do the same IEEE operations, and integer arithmetic is exact.

@@ -15,8 +15,8 @@
 // The pixel rays of an orthographic frame need no tracing: Rasterize gives the frame's
 // PrimaryRaster (primary_raster.h), and TraceTile reads a tile's crossings from it when
 // the SurfaceLayer carries one for its camera — the same hits (the same surfaces in the
-// same order, t to float rounding), merged and shaded the same way, about 2× cheaper for
-// the benchmark's million triangles (docs/meshes.md).
+// same order, t to float rounding), merged and shaded the same way, about 4× cheaper for
+// the benchmark's million triangles (docs/meshes.md, "Cost").
 //
 // Shading (core/mesh.h): the two-sided headlight rgb = max(λ·Kd + Ks·λ^shininess, Ka),
 // λ = |n·d| with n the interpolated vertex normal, then premultiplied by the mesh alpha.

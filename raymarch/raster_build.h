@@ -5,10 +5,10 @@
 // code gives (the same IEEE double operations in the same order, no contraction, then
 // integers), TriangleCoverage exactly the raster's integer inside test, on every target.
 // In the benchmark frame (1,000,000 triangles, 1024², 2 threads) the projection takes
-// 0.5 ms instead of 2.1 in scalar code (session 8); the coverage makes the build ~3 ms
-// dearer than binning boxes, but there are a fifth fewer triangle-bin entries and no
-// small triangle has a centre tested again: the frame's hits 41.7 → 32.5 ms
-// (bench/README.md, session 9).
+// 0.5 ms against 2.1 in scalar code; the coverage makes the build ~3 ms dearer than
+// binning boxes, but there are a fifth fewer triangle-bin entries and no small triangle
+// has a centre tested again: the frame's hits take ~33 ms against ~42 with boxes binned
+// (bench/README.md, mesh_bench and "Design choices").
 #pragma once
 
 #include <cstddef>

@@ -178,8 +178,8 @@ std::vector<Scene> Scenes() {
 TEST(FastMarch, SameImageAsReferenceInEveryMode) {
     // Every scene × voxel type × interpolation × projection × kernel. The fast marcher
     // samples the reference's grid with the reference's float operations, so the
-    // outputs are bit-identical; the bound (1e-5 per component) is checked too,
-    // to report the size of any difference.
+    // outputs are bit-identical; a bound of 1e-5 per component is checked too, to report
+    // the size of any difference.
     for (VoxelType type : {VoxelType::U8, VoxelType::U16, VoxelType::F32}) {
         Volume vol = TestVolume(type);
         MacrocellGrid grid = BuildMacrocellGrid(vol);
