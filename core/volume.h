@@ -19,31 +19,11 @@
 #include <glm/glm.hpp>
 
 #include "core/box.h"
+#include "core/voxel_buffer.h"
 
 namespace fluoray {
 
 enum class VoxelType { U8, U16, F32 };
-
-// An allocator whose resize() leaves new elements uninitialised: a reader that fills a
-// volume from a file would otherwise pay for zeroing it first (on a 1 GiB stack the
-// zero fill costs as much as the read). The Volume constructor still zeroes.
-template <typename T>
-struct DefaultInitAllocator : std::allocator<T> {
-    template <typename U>
-    struct rebind {
-        using other = DefaultInitAllocator<U>;
-    };
-    using std::allocator<T>::allocator;
-    template <typename U>
-    void construct(U *p) noexcept {
-        ::new (static_cast<void *>(p)) U;
-    }
-    template <typename U, typename... Args>
-    void construct(U *p, Args &&...args) {
-        ::new (static_cast<void *>(p)) U(std::forward<Args>(args)...);
-    }
-};
-using VoxelBuffer = std::vector<std::byte, DefaultInitAllocator<std::byte>>;
 
 const char *VoxelTypeName(VoxelType type);  // "u8", "u16", "f32"
 size_t VoxelBytes(VoxelType type);
@@ -83,7 +63,8 @@ struct Volume {
     VoxelType type = VoxelType::U8;
     glm::dvec3 spacing{1.0};  // voxel size in `unit` per axis
     std::string unit = "um";
-    VoxelBuffer bytes;  // resize() does not zero; see DefaultInitAllocator
+    // Owned or borrowed (VoxelBuffer::Borrow); resize() does not zero.
+    VoxelBuffer bytes;
 
     float dataMin = 0.0f, dataMax = 0.0f;  // measured over the voxels (ComputeRange)
     // Maximum stated by the file (ImageJ max=, bits used such as 12 → 4095); 0 = none.

@@ -8,6 +8,7 @@
 
 #include "core/parallel.h"
 #include "core/phantom.h"
+#include "raymarch/fast_march.h"
 #include "raymarch/render.h"
 
 using namespace fluoray;
@@ -183,4 +184,30 @@ TEST(RenderChannel, CmipCarriesAttributeOfBrightestSample) {
             // White MIP with γ = 1, offset 1: t = 200/255.
             EXPECT_NEAR(img.maxValue[img.image.Index(x, y)], 200.0f / 255.0f, 1e-6);
         }
+}
+
+TEST(RenderChannel, BorrowedVoxelsRenderTheSameImage) {
+    // A volume whose voxels are borrowed from another volume's memory (VoxelBuffer::Borrow,
+    // as the Python module borrows NumPy arrays) marches to the same image bit for bit.
+    Volume owned = RandomVolume({21, 17, 11}, {0.5, 0.6, 1.5});
+    Volume borrowed = owned;
+    borrowed.bytes = VoxelBuffer::Borrow(owned.bytes.data(), owned.bytes.size(), nullptr);
+    ASSERT_EQ(borrowed.bytes.data(), owned.bytes.data());
+    TransferFunction tf;
+    for (RenderMode mode : {RenderMode::Dvr, RenderMode::Mip}) {
+        MarchSettings ms;
+        ms.mode = mode;
+        for (bool fast : {false, true}) {
+            const Camera cam = FrontCamera(owned, true);
+            ChannelImage a =
+                fast ? RenderChannelFast(owned, tf, ms, cam) : RenderChannel(owned, tf, ms, cam);
+            ChannelImage b = fast ? RenderChannelFast(borrowed, tf, ms, cam)
+                                  : RenderChannel(borrowed, tf, ms, cam);
+            ASSERT_EQ(a.image.rgba.size(), b.image.rgba.size());
+            EXPECT_EQ(std::memcmp(a.image.rgba.data(), b.image.rgba.data(),
+                                  a.image.rgba.size() * sizeof(float)),
+                      0)
+                << "fast " << fast;
+        }
+    }
 }
