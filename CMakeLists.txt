@@ -16,6 +16,8 @@ option(FLUORAY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 option(FLUORAY_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FLUORAY_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(FLUORAY_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+# The sanitized build leaves it out: an ASan extension cannot load into Debian's python3.
+option(FLUORAY_BUILD_PYTHON "Build the Python module (pybind11, for /usr/bin/python3)" ON)
 set(FLUORAY_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
     "Real microscopy files used by tests when present (skipped when absent)")
 set(FLUORAY_REFERENCE_DIR "${CMAKE_SOURCE_DIR}/../shared/reference" CACHE PATH
@@ -132,6 +134,20 @@ if(FLUORAY_BUILD_BENCH)
     add_executable(${bname} ${src})
     target_link_libraries(${bname} PRIVATE fluoray_api benchmark::benchmark)
   endforeach()
+endif()
+
+if(FLUORAY_BUILD_PYTHON AND NOT FLUORAY_SANITIZE)
+  add_subdirectory(python)
+  if(FLUORAY_BUILD_TESTS)
+    # The pytest suite (tests/python) under the interpreter the module is built for,
+    # against the build tree and this build's CLI. pytest exits 5 when it collects no
+    # tests, which ctest counts as a failure, as it should.
+    add_test(NAME python COMMAND ${Python_EXECUTABLE} -m pytest -q -c
+             ${CMAKE_SOURCE_DIR}/tests/python/pytest.ini --rootdir ${CMAKE_SOURCE_DIR}/tests/python
+             ${CMAKE_SOURCE_DIR}/tests/python)
+    set_tests_properties(python PROPERTIES ENVIRONMENT
+      "PYTHONPATH=${FLUORAY_PYTHON_DIR};FLUORAY_BINARY=$<TARGET_FILE:fluoray>;FLUORAY_DATA_DIR=${FLUORAY_DATA_DIR};PYTHONDONTWRITEBYTECODE=1")
+  endif()
 endif()
 
 if(FLUORAY_BUILD_FUZZ AND EXISTS ${CMAKE_SOURCE_DIR}/tests/fuzz/CMakeLists.txt)

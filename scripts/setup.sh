@@ -24,6 +24,10 @@ PACKAGES=(
   libpugixml-dev             # OME-XML, CZI metadata
   libgtest-dev libbenchmark-dev  # tests and benchmarks
   ffmpeg                     # MP4 output of `fluoray movie` (raw frames piped in)
+  python3-dev pybind11-dev   # the Python module `import fluoray` (python/), for /usr/bin/python3
+  python3-numpy              # its arrays
+  python3-setuptools         # `pip install .` of the module, offline
+  python3-pytest python3-tifffile  # its tests (tests/python); tifffile writes their TIFFs
 )
 
 install_deps() {
@@ -43,6 +47,9 @@ jobs() { nproc 2>/dev/null || echo 2; }
 build_release() {
   cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
   cmake --build build -j "$(jobs)"
+  # The Python module into /usr/local/lib/python3.*/dist-packages, so that Debian's
+  # /usr/bin/python3 finds `import fluoray`.
+  cmake --install build --component python
 }
 
 build_asan() {

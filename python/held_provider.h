@@ -1,0 +1,55 @@
+// HeldProvider: the VolumeProvider behind fluoray.render. It serves datasets the Python
+// side holds (arrays wrapped by fluoray.Volume, files opened by fluoray.open) by the
+// name a scene's channels give as their `file`, and meshes by the name of their layer's
+// `file`. Nothing is read during a render: a scene's files are opened (LoadFile) when
+// the scene is.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <tuple>
+
+#include "core/dataset.h"
+#include "core/image.h"
+#include "render/scene_renderer.h"
+
+namespace fluoray::python {
+
+class HeldProvider : public VolumeProvider {
+  public:
+    // HeldProvider Public Methods
+    void AddDataset(const std::string &name, std::shared_ptr<const Dataset> dataset);
+    void AddMesh(const std::string &name, std::shared_ptr<const Mesh> mesh);
+    bool HasDataset(const std::string &name) const { return datasets_.count(name) > 0; }
+    bool HasMesh(const std::string &name) const { return meshes_.count(name) > 0; }
+    std::shared_ptr<const Dataset> FindDataset(const std::string &name) const;
+    // Reads a data file (io/ReadDataset) and holds it under its path, unless held already.
+    std::shared_ptr<const Dataset> LoadFile(const std::string &path);
+
+    const Volume &Get(const VolumeRef &ref, int frame) override;
+    const Mesh &GetMesh(const std::string &file) override;
+    // A held dataset's info; a file not held yet is read first (LoadFile).
+    DatasetInfo Info(const std::string &file) override;
+
+    // One render at a time per provider (the respaced volumes and the mesh BVH cache are
+    // per provider); different providers render concurrently.
+    std::mutex &RenderMutex() { return renderMutex_; }
+
+    // A FluoRender project's compatibility settings (core/scene.h FluoRenderCompat),
+    // which scene JSON does not carry: given back to every scene rendered here.
+    std::optional<FluoRenderCompat> compat;
+
+  private:
+    // HeldProvider Private Members
+    std::map<std::string, std::shared_ptr<const Dataset>> datasets_;
+    std::map<std::string, std::shared_ptr<const Mesh>> meshes_;
+    // Volumes whose VolumeRef overrides the voxel size: the held voxels, borrowed, with
+    // the scene's spacing; by (file, channel, time, spacing).
+    std::map<std::tuple<std::string, int, int, double, double, double>, Volume> respaced_;
+    std::mutex renderMutex_;
+};
+
+}  // namespace fluoray::python
