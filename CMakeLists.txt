@@ -84,7 +84,11 @@ fluoray_module(imagespace DEPS fluoray_core)
 fluoray_module(raymarch DEPS fluoray_core embree hwy::hwy)
 # render/ drives raymarch/ and imagespace/ (which never see each other): a frame from a
 # scene, channel by channel and group by group.
-fluoray_module(render DEPS fluoray_raymarch fluoray_imagespace)
+# fluorender/ is FluoRender compatibility (.vrp projects): what FluoRender 2.26 does
+# differently from the spec, turned into each frame's generic set-up (core/frame_setup.h);
+# the renderer's main path only reads that set-up.
+fluoray_module(fluorender DEPS fluoray_imagespace)
+fluoray_module(render DEPS fluoray_raymarch fluoray_imagespace fluoray_fluorender)
 # api/ is the one library path the front doors share (the CLI, the service, the Python
 # module): opening inputs into scenes, default scenes, volume providers over io/.
 fluoray_module(api DEPS fluoray_render fluoray_io nlohmann_json::nlohmann_json)
@@ -104,9 +108,10 @@ if(FLUORAY_BUILD_TESTS)
   set(test_libs_imagespace fluoray_imagespace)
   set(test_libs_raymarch fluoray_raymarch)
   set(test_libs_render fluoray_render fluoray_io)
+  set(test_libs_fluorender fluoray_fluorender)
   set(test_libs_api fluoray_api)
   set(test_libs_cli fluoray_api nlohmann_json::nlohmann_json)
-  foreach(mod core io imagespace raymarch render api cli)
+  foreach(mod core io imagespace raymarch fluorender render api cli)
     file(GLOB_RECURSE tsrcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${mod}/*_test.cpp)
     if(tsrcs)
       add_executable(fluoray_${mod}_test ${tsrcs})

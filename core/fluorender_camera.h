@@ -59,34 +59,6 @@ glm::dvec3 FluoRenderEye(const FluoRenderView &view);
 // The world point at the view's rotation centre: obj_center − Mᵀ·obj_trans.
 glm::dvec3 FluoRenderOrigin(const FluoRenderView &view);
 
-// FluoRender's pick of the voxel under the canvas centre (VolumePoint::GetPointVolume),
-// restated: from the entry of the centre ray (camera.position + t·forward) into the
-// volume's bounds it steps |spacing|/r, takes voxel floor(p/spacing) (skipping points
-// outside `clip`, fractions per axis) and its transferred value u = A·t(v) (section 1
-// steps 1–5, nearest voxel, no gradient); DVR accumulates 1 − (1 − u)^r "over" until the
-// sum exceeds `threshold`, MIP keeps the largest u. *point is the chosen voxel's centre.
-// When nothing passes, the centre ray's entry into the clip box is taken (FluoRender's
-// GetPointVolumeBox). Returns false when the ray misses the clip box.
-bool FluoRenderPick(const Volume &volume, const TransferFunction &tf, bool mip, const Box &clip,
-                    const Camera &camera, double threshold, glm::dvec3 *point);
-
-// How densely FluoRender's slices sample a ray, relative to fluoray's r samples per voxel
-// (MarchSettings::stepScale): FluoRender draws a volume as view-aligned slices
-// (VolumeRenderer::draw_volume) whose normal is the view direction snapped toward the
-// axes (compute_snapview, snap 0.4: a component below 0.3 in magnitude is dropped, one
-// from 0.3 to 0.4 is scaled by 4·(|c| − 0.3)/|c|), taken into the texture's unit cube
-// (scaled by the world extent n·spacing, then normalised: v). The slices lie
-// dt = |(1/nx, 1/ny, 1/nz)| / R(v) / r apart in texture units along v, with R the rate
-// scale of compute_rate_scale: for n = (nx/nz, ny/nz, √(sz/max(sx, sy)) when that ratio
-// is in (1, 100), else 1) and a_i = 1/v_i over the components |v_i| ≥ 1e-4, R = n_i for
-// one component, n_i·n_j·√(a_i² + a_j²)/√(n_i²a_i² + n_j²a_j²) for two, and
-// n_x·n_y·n_z·√(a_x²a_y² + a_y²a_z² + a_z²a_x²)/√(n_x²a_x²n_y²a_y² + n_x²a_x²n_z²a_z² +
-// n_y²a_y²n_z²a_z²) for three. Along a world ray d (unit) consecutive slices are
-// dt/|v·(d/(n·spacing))| apart; fluoray steps 1/r voxels of index space, |d/spacing|
-// per world unit. The ratio is independent of r: 1.019 for golgi (147 × 137 × 25 voxels
-// of 0.351 × 0.351 × 0.388 µm) seen along z, 0.970 along x. 1 for degenerate input.
-double FluoRenderSliceDensity(glm::ivec3 size, glm::dvec3 spacing, glm::dvec3 viewDir);
-
 // The camera of `view` on a width × height canvas.
 Camera FluoRenderCamera(const FluoRenderView &view, int width, int height);
 

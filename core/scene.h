@@ -109,8 +109,9 @@ struct SceneCamera {
 };
 
 // Behaviours of FluoRender 2.26 that differ from the spec, followed only when rendering
-// one of its projects (io/vrp.h sets them; docs/fluorender-fidelity.md gives the
-// evidence). With enabled = false, every scene that is not a .vrp, the spec holds.
+// one of its projects (io/vrp.h sets them, fluorender/frame.h turns them into each
+// frame's set-up; docs/fluorender-fidelity.md gives the evidence). With enabled = false, every
+// scene that is not a .vrp, the spec holds.
 struct FluoRenderCompat {
     bool enabled = false;
     // FluoRender's eye (world). Its fog measures depth as |eye-space z| from this point
@@ -120,7 +121,7 @@ struct FluoRenderCompat {
     // The pinned rotation centre: with pin (pin_rot_center = 1), or autoPin and a
     // displayed zoom above 10 (scale through scale_mode and radius), the voxel under the
     // canvas centre is picked in the first channel at render time
-    // (core/fluorender_camera.h, FluoRenderPick), the view re-centred on it when that
+    // (fluorender/pick.h, FluoRenderPick), the view re-centred on it when that
     // moves the object by more than ten voxels, and the fog starts at its depth.
     bool pin = false;
     bool autoPin = false;
@@ -132,7 +133,7 @@ struct FluoRenderCompat {
     bool gradientZStep = false;
     // Each volume is drawn into FluoRender's blend buffer, int(n·s + 0.5) pixels for an
     // n-pixel canvas, s = clamp(1/zoomData, 0.5, 2), and magnified (or reduced) onto the
-    // canvas by a GL_LINEAR lookup (render/blend_buffer.h); the shadow's depth pass too.
+    // canvas by a GL_LINEAR lookup (fluorender/blend_buffer.h); the shadow's depth pass too.
     bool blendBuffer = false;
     // Draw as FluoRender's interactive draw (VolumeRenderer::draw_volume with imode_ and
     // adaptive_): the blend buffer `blend_int`, s = clamp(1/zoomData, 0.1, 1), and the
@@ -145,13 +146,6 @@ struct FluoRenderCompat {
     // pass stores window depth over FluoRender's projection: orthographic from −farclip/100
     // to farclip, perspective from nearclip to farclip, in front of its eye.
     double nearClip = 0.0, farClip = 0.0;
-    // The fog ramp in camera depths (MarchSettings::fogEye…fogEnd), the blend buffer's
-    // s and the shadow depth pass's near and far planes in camera depths (0, 0: the clip
-    // box's), derived from the above by RenderScene (render/scene_renderer.h); callers
-    // leave them at their defaults.
-    float fogEye = 0.0f, fogStart = 0.0f, fogEnd = 0.0f;
-    double blendScale = 1.0;
-    float shadowNear = 0.0f, shadowFar = 0.0f;
     bool operator==(const FluoRenderCompat &) const = default;
 };
 

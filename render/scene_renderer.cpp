@@ -4,7 +4,9 @@
 #include <memory>
 
 #include "core/error.h"
-#include "core/fluorender_camera.h"
+#include "fluorender/blend_buffer.h"
+#include "fluorender/frame.h"
+#include "fluorender/slices.h"
 #include "imagespace/colormap_mip.h"
 #include "imagespace/composite.h"
 #include "imagespace/shading_overlay.h"
@@ -15,15 +17,15 @@
 #include "raymarch/integrator.h"
 #include "raymarch/render.h"
 #include "raymarch/surface_render.h"
-#include "render/blend_buffer.h"
 
 namespace fluoray {
 
 namespace {
 
-// `volume` and `camera` decide FluoRender's slice spacing (compatibility path only).
-MarchSettings ChannelMarch(const Scene &scene, const RenderOptions &options, const Channel &ch,
-                           const Volume &volume, const Camera &camera) {
+// The channel's march: its own settings, then the frame's (core/frame_setup.h).
+MarchSettings ChannelMarch(const Scene &scene, const RenderOptions &options,
+                           const FrameSetup &setup, const Channel &ch, const Volume &volume,
+                           const Camera &camera) {
     MarchSettings ms;
     ms.reference = options.engine == Engine::Reference;
     ms.mode = ch.mode;
@@ -33,57 +35,46 @@ MarchSettings ChannelMarch(const Scene &scene, const RenderOptions &options, con
     ms.colormapHigh = ch.colormap.high;
     ms.clip = ch.clip;
     ms.fog = scene.fog;
-    if (scene.fluorender.enabled) {
-        ms.fogEye = scene.fluorender.fogEye;
-        ms.fogStart = scene.fluorender.fogStart;
-        ms.fogEnd = scene.fluorender.fogEnd;
-        ms.fluorenderGradient = scene.fluorender.gradientZStep;
-        // The interactive draw samples at irate_ = rate/2 (MarchTf): one step per voxel,
-        // where fluoray's samples would sit at one place in every voxel. FluoRender's
-        // view-aligned slices are FluoRenderSliceDensity times denser, with the opacity
-        // exponent still 1/rate (docs/fluorender-fidelity.md: why only this draw).
-        if (scene.fluorender.interactive)
-            ms.stepScale = float(
-                FluoRenderSliceDensity(volume.size, glm::dvec3(volume.spacing), camera.forward));
-        // A pixel centre on a clip face (an axis-aligned view framed so that a face
-        // projects onto a column of centres, clip_z) is a tie: the spec's box keeps the
-        // ray lying in the face, FluoRender's rounding left both such columns unlit. An
-        // inset of 1e-5 of the extent makes ties fall outside and moves nothing else.
-        glm::vec3 lo = glm::min(ch.clip.lo, ch.clip.hi), hi = glm::max(ch.clip.lo, ch.clip.hi);
-        ms.clip.lo = lo + 1e-5f;
-        ms.clip.hi = glm::max(hi - 1e-5f, ms.clip.lo);
+    if (setup.fogRange) {
+        ms.fogEye = setup.fogEye;
+        ms.fogStart = setup.fogStart;
+        ms.fogEnd = setup.fogEnd;
+    }
+    ms.fluorenderGradient = setup.gradientZStep;
+    if (setup.sliceAlignedSteps)
+        ms.stepScale =
+            float(FluoRenderSliceDensity(volume.size, glm::dvec3(volume.spacing), camera.forward));
+    if (setup.clipInset > 0.0f) {
+        const glm::vec3 lo = glm::min(ch.clip.lo, ch.clip.hi);
+        const glm::vec3 hi = glm::max(ch.clip.lo, ch.clip.hi);
+        ms.clip.lo = lo + setup.clipInset;
+        ms.clip.hi = glm::max(hi - setup.clipInset, ms.clip.lo);
     }
     ms.surfaceDepth = ch.shadow.enabled;
     return ms;
 }
 
-// FluoRender compatibility (FluoRenderCompat::blendScale, render/blend_buffer.h): the
-// marchers draw at the blend buffer's size, the same window; the result is resampled to
-// the view's size before the image-space steps, as FluoRender's GL_LINEAR lookup does.
-Camera MarchCamera(const Scene &scene, const Camera &view) {
+// The camera the marchers draw through: the view's window at marchScale times its size.
+Camera MarchCamera(const FrameSetup &setup, const Camera &view) {
     Camera c = view;
-    if (scene.fluorender.enabled && scene.fluorender.blendScale != 1.0) {
-        c.width = BlendBufferExtent(view.width, scene.fluorender.blendScale);
-        c.height = BlendBufferExtent(view.height, scene.fluorender.blendScale);
+    if (setup.marchScale != 1.0) {
+        c.width = BlendBufferExtent(view.width, setup.marchScale);
+        c.height = BlendBufferExtent(view.height, setup.marchScale);
     }
     return c;
 }
 
-// FluoRender compatibility: an interactive draw samples at irate_ = rate/2
-// (VolumeRenderer::set_sampling_rate), its colour and its shadow depth pass alike.
-TransferFunction MarchTf(const Scene &scene, TransferFunction tf) {
-    if (scene.fluorender.enabled && scene.fluorender.interactive) tf.sampleRate *= 0.5f;
+TransferFunction MarchTf(const FrameSetup &setup, TransferFunction tf) {
+    tf.sampleRate *= setup.sampleRateScale;
     return tf;
 }
 
-// FluoRender compatibility: the shadow's window depth spans FluoRender's projection, not
-// the clip box (FluoRenderCompat::shadowNear/shadowFar). Set before the blend buffer's
-// lookup, which resamples the surface depth as that window depth.
-ChannelImage WithShadowDepthRange(const Scene &scene, ChannelImage marched) {
-    const FluoRenderCompat &fc = scene.fluorender;
-    if (fc.enabled && fc.shadowFar > fc.shadowNear) {
-        marched.depthNear = fc.shadowNear;
-        marched.depthFar = fc.shadowFar;
+// The shadow's window depth range, when the frame sets one. Set before the resampling
+// onto the view, which resamples the surface depth as that window depth.
+ChannelImage WithShadowDepthRange(const FrameSetup &setup, ChannelImage marched) {
+    if (setup.shadowFar > setup.shadowNear) {
+        marched.depthNear = setup.shadowNear;
+        marched.depthFar = setup.shadowFar;
     }
     return marched;
 }
@@ -94,8 +85,9 @@ ChannelImage ToView(ChannelImage marched, const Camera &view) {
 }
 
 // Steps 3 (overlays) for one marched channel, leaving premultiplied RGBA.
-Image ChannelOverlays(const Scene &scene, const RenderOptions &options, const Channel &ch,
-                      const Volume &volume, const Camera &camera, const ChannelImage &marched) {
+Image ChannelOverlays(const Scene &scene, const RenderOptions &options, const FrameSetup &setup,
+                      const Channel &ch, const Volume &volume, const Camera &camera,
+                      const ChannelImage &marched) {
     Image img = marched.image;
     if (ch.mode == RenderMode::Cmip) {
         ColormapMipParams cp;
@@ -108,23 +100,21 @@ Image ChannelOverlays(const Scene &scene, const RenderOptions &options, const Ch
     }
     if (ch.shadingOverlay && ch.mode != RenderMode::Dvr) {
         // The paper's section 4.4: the channel again as white, shaded, normal compositing.
-        TransferFunction white = MarchTf(scene, ch.tf);
+        TransferFunction white = MarchTf(setup, ch.tf);
         white.color = glm::vec3(1.0f);
         white.luminance = 1.0f;
         white.shading = true;
-        MarchSettings ms = ChannelMarch(scene, options, ch, volume, camera);
+        MarchSettings ms = ChannelMarch(scene, options, setup, ch, volume, camera);
         ms.mode = RenderMode::Dvr;
         ms.surfaceDepth = false;
         ChannelImage shaded =
-            ToView(RenderChannel(volume, white, ms, MarchCamera(scene, camera)), camera);
+            ToView(RenderChannel(volume, white, ms, MarchCamera(setup, camera)), camera);
         img = ShadingOverlay(img, shaded.image);
     }
     if (ch.shadow.enabled) {
         ShadowParams sp;
         sp.darkness = ch.shadow.intensity;
-        sp.zoom = float(scene.camera.settings.zoom);
-        // FluoRender's shadow filter takes max(scale, 1) as its zoom (DrawOLShadows).
-        if (scene.fluorender.enabled) sp.zoom = float(std::max(scene.fluorender.scale, 1.0));
+        sp.zoom = float(setup.shadowZoom > 0.0 ? setup.shadowZoom : scene.camera.settings.zoom);
         ChannelImage withImg = marched;
         withImg.image = img;
         img = ShadowOverlay(withImg, sp);
@@ -166,19 +156,20 @@ struct ViewSurfaces {
     }
 };
 
-ChannelImage MarchChannel(const Scene &scene, const Volume &vol, const TransferFunction &tf,
+ChannelImage MarchChannel(const FrameSetup &setup, const Volume &vol, const TransferFunction &tf,
                           const MarchSettings &ms, const Camera &view, ViewSurfaces *meshes) {
-    const Camera camera = MarchCamera(scene, view);
-    const TransferFunction marchTf = MarchTf(scene, tf);
+    const Camera camera = MarchCamera(setup, view);
+    const TransferFunction marchTf = MarchTf(setup, tf);
     if (!meshes->Active())
-        return ToView(WithShadowDepthRange(scene, RenderChannel(vol, marchTf, ms, camera)), view);
-    return ToView(WithShadowDepthRange(scene, RenderChannelWithSurfaces(vol, marchTf, ms, camera,
+        return ToView(WithShadowDepthRange(setup, RenderChannel(vol, marchTf, ms, camera)), view);
+    return ToView(WithShadowDepthRange(setup, RenderChannelWithSurfaces(vol, marchTf, ms, camera,
                                                                         meshes->Next(camera))),
                   view);
 }
 
-Image RenderGroup(const Scene &scene, const RenderOptions &options, const Group &g,
-                  VolumeProvider &volumes, const Camera &camera, ViewSurfaces *meshes) {
+Image RenderGroup(const Scene &scene, const RenderOptions &options, const FrameSetup &setup,
+                  const Group &g, VolumeProvider &volumes, const Camera &camera,
+                  ViewSurfaces *meshes) {
     std::vector<const Channel *> visible;
     for (const Channel &c : g.channels)
         if (c.visible) visible.push_back(&c);
@@ -189,13 +180,13 @@ Image RenderGroup(const Scene &scene, const RenderOptions &options, const Group 
         std::vector<DepthGroupChannel> dg;
         for (const Channel *c : visible) {
             const Volume &vol = volumes.Get(c->source, FrameOf(scene, *c));
-            dg.push_back(
-                {&vol, MarchTf(scene, c->tf), ChannelMarch(scene, options, *c, vol, camera)});
+            dg.push_back({&vol, MarchTf(setup, c->tf),
+                          ChannelMarch(scene, options, setup, *c, vol, camera)});
         }
-        const Camera marchCamera = MarchCamera(scene, camera);
+        const Camera marchCamera = MarchCamera(setup, camera);
         ChannelImage marched =
             ToView(WithShadowDepthRange(
-                       scene, RenderDepthGroup(dg, marchCamera, meshes->Next(marchCamera))),
+                       setup, RenderDepthGroup(dg, marchCamera, meshes->Next(marchCamera))),
                    camera);
         // Group overlays: the first channel's shadow settings stand for the group.
         Channel proxy = *visible[0];
@@ -204,7 +195,7 @@ Image RenderGroup(const Scene &scene, const RenderOptions &options, const Group 
         proxy.shadow.enabled = false;
         for (const Channel *c : visible)
             if (c->shadow.enabled) proxy.shadow = c->shadow;
-        Image img = ChannelOverlays(scene, options, proxy, *dg[0].volume, camera, marched);
+        Image img = ChannelOverlays(scene, options, setup, proxy, *dg[0].volume, camera, marched);
         return ToneMapped(img, g.tone);
     }
 
@@ -213,73 +204,28 @@ Image RenderGroup(const Scene &scene, const RenderOptions &options, const Group 
     std::vector<Image> images;
     for (const Channel *c : visible) {
         const Volume &vol = volumes.Get(c->source, FrameOf(scene, *c));
-        ChannelImage marched = MarchChannel(
-            scene, vol, c->tf, ChannelMarch(scene, options, *c, vol, camera), camera, meshes);
+        ChannelImage marched =
+            MarchChannel(setup, vol, c->tf, ChannelMarch(scene, options, setup, *c, vol, camera),
+                         camera, meshes);
         images.push_back(
-            ToneMapped(ChannelOverlays(scene, options, *c, vol, camera, marched), g.tone));
+            ToneMapped(ChannelOverlays(scene, options, setup, *c, vol, camera, marched), g.tone));
     }
     result = images.back();
     for (size_t i = images.size() - 1; i-- > 0;) result = Combine(g.mode, images[i], result);
     return result;
 }
 
-// FluoRender compatibility (core/scene.h, FluoRenderCompat): the pinned centre moves the
-// camera and starts the fog; the fog ramps over the first channel's clipped box.
-void ApplyFluoRenderView(Scene &scene, VolumeProvider &volumes, Camera *camera) {
-    FluoRenderCompat &fc = scene.fluorender;
-    const Channel *first = nullptr;
+// The frame's setup: FluoRender's for its projects (fluorender/frame.h), else the spec's.
+FrameSetup SetUpFrame(const Scene &scene, VolumeProvider &volumes, const Camera &camera) {
+    FrameSetup setup;
+    setup.camera = camera;
+    if (!scene.fluorender.enabled) return setup;
     for (const Group &g : scene.layers)
         for (const Channel &c : g.channels)
-            if (!first && g.visible && c.visible) first = &c;
-    if (!first) return;
-    const Volume &vol = volumes.Get(first->source, FrameOf(scene, *first));
-    // The displayed zoom (VRenderView::UpdateScaleFactor): scale_mode 1 and 2 divide by
-    // the 1:1 zoom 2·radius/(spacing.y·height), 2 also by spacing.x.
-    double shown = fc.scale;
-    double oneToOne = 2.0 * fc.radius / (vol.spacing.y * double(camera->height));
-    if (fc.scaleMode >= 1 && oneToOne > 0.0) shown /= oneToOne;
-    if (fc.scaleMode == 2) shown /= vol.spacing.x;
-    fc.blendScale = fc.blendBuffer ? FluoRenderBlendScale(fc.scale, fc.radius, vol.spacing.y,
-                                                          camera->height, fc.interactive)
-                                   : 1.0;
-    glm::dvec3 eye = fc.eye, pin(0.0);
-    // The pick's threshold is 0.8 × the alpha FluoRender reads back at the canvas centre,
-    // which was 0 in every reference render: the first voxel with any opacity is taken.
-    bool pinned = (fc.pin || (fc.autoPin && shown > 10.0)) &&
-                  FluoRenderPick(vol, first->tf, first->mode != RenderMode::Dvr, first->clip,
-                                 *camera, 0.0, &pin);
-    // FluoRender moves the object only when that moves it by more than ten voxels.
-    if (pinned && glm::length(pin - fc.origin) > 10.0 * vol.spacing.x) {
-        camera->position += pin - fc.origin;
-        eye += pin - fc.origin;
-    }
-    float eyeDepth = camera->Depth(glm::vec3(eye));
-    // The shadow's depth pass stores window depth over FluoRender's projection
-    // (HandleProjection: glm::ortho(..., −farclip/100, farclip), or perspective from
-    // nearclip to farclip), measured from its eye; +infinity (no sample) reads 1.
-    if (fc.farClip > 0.0) {
-        bool ortho = camera->projection == Projection::Orthographic;
-        fc.shadowNear = eyeDepth + float(ortho ? -fc.farClip / 100.0 : fc.nearClip);
-        fc.shadowFar = eyeDepth + float(fc.farClip);
-    }
-    if (scene.fog <= 0.0f) return;
-    Box world = vol.WorldBounds();
-    glm::vec3 lo = glm::clamp(glm::min(first->clip.lo, first->clip.hi), 0.0f, 1.0f);
-    glm::vec3 hi = glm::clamp(glm::max(first->clip.lo, first->clip.hi), 0.0f, 1.0f);
-    float dMin = kInfinity, dMax = -kInfinity;
-    for (int c = 0; c < 8; ++c) {
-        glm::vec3 f((c & 1) ? hi.x : lo.x, (c & 2) ? hi.y : lo.y, (c & 4) ? hi.z : lo.z);
-        float d = camera->Depth(world.lo + f * world.Size()) - eyeDepth;
-        dMin = std::min(dMin, d), dMax = std::max(dMax, d);
-    }
-    // |z| of the two extremes: with the eye inside the box's depth range the range folds.
-    fc.fogEye = eyeDepth;
-    fc.fogStart = std::min(std::fabs(dMin), std::fabs(dMax));
-    fc.fogEnd = std::max(std::fabs(dMin), std::fabs(dMax));
-    if (pinned) {
-        float p = camera->Depth(glm::vec3(pin)) - eyeDepth;
-        if (p > fc.fogStart && p < fc.fogEnd) fc.fogStart = p;
-    }
+            if (g.visible && c.visible)
+                return FluoRenderFrameSetup(scene, c, volumes.Get(c.source, FrameOf(scene, c)),
+                                            camera);
+    return setup;
 }
 
 }  // namespace
@@ -320,8 +266,9 @@ Box SceneBounds(const Scene &scene, VolumeProvider &volumes) {
 Image RenderScene(const Scene &sceneIn, VolumeProvider &volumes, const RenderOptions &options) {
     Scene scene = sceneIn;
     ApplyLinks(scene);
-    Camera camera = SceneCameraFor(scene, SceneBounds(scene, volumes));
-    if (scene.fluorender.enabled) ApplyFluoRenderView(scene, volumes, &camera);
+    const FrameSetup setup =
+        SetUpFrame(scene, volumes, SceneCameraFor(scene, SceneBounds(scene, volumes)));
+    const Camera &camera = setup.camera;
 
     // The meshes of the view, in world space, as one BVH: built once for this mesh set
     // and kept by the provider for the next frame (a movie's frames share it).
@@ -357,12 +304,12 @@ Image RenderScene(const Scene &sceneIn, VolumeProvider &volumes, const RenderOpt
             if (g.visible)
                 for (const Channel &c : g.channels) all.channels.push_back(c);
         all.tone = ToneParams{};
-        combined = RenderGroup(scene, options, all, volumes, camera, &meshes);
+        combined = RenderGroup(scene, options, setup, all, volumes, camera, &meshes);
     } else {
         std::vector<Image> groups;
         for (const Group &g : scene.layers)
             if (g.visible)
-                groups.push_back(RenderGroup(scene, options, g, volumes, camera, &meshes));
+                groups.push_back(RenderGroup(scene, options, setup, g, volumes, camera, &meshes));
         if (!groups.empty()) {
             combined = groups.back();
             for (size_t i = groups.size() - 1; i-- > 0;)

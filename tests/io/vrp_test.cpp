@@ -128,7 +128,6 @@ TEST(Vrp, DefaultProjectReadsEveryKeyWithoutWarnings) {
     EXPECT_TRUE(fc.enabled);
     EXPECT_TRUE(fc.gradientZStep);
     EXPECT_TRUE(fc.blendBuffer);
-    EXPECT_EQ(fc.blendScale, 1.0);  // derived at render time, from the canvas size
     EXPECT_NEAR(fc.eye.x, 25.830494, 1e-9);
     EXPECT_NEAR(fc.eye.y, 24.073318, 1e-9);
     EXPECT_NEAR(fc.eye.z, 4.845 - 35.3092 / std::tan(22.5 * M_PI / 180.0) / 1.35, 1e-9);

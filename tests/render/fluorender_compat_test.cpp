@@ -7,7 +7,7 @@
 
 #include "imagespace/shadow.h"
 #include "raymarch/integrator.h"
-#include "render/blend_buffer.h"
+#include "fluorender/blend_buffer.h"
 
 using namespace fluoray;
 

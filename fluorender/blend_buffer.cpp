@@ -1,4 +1,4 @@
-#include "render/blend_buffer.h"
+#include "fluorender/blend_buffer.h"
 
 #include <algorithm>
 #include <cmath>

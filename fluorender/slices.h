@@ -1,0 +1,26 @@
+// FluoRender's view-aligned slices (VolumeRenderer::draw_volume): how densely they sample
+// a ray, which FluoRender compatibility follows (FrameSetup::sliceAlignedSteps).
+#pragma once
+
+#include <glm/glm.hpp>
+
+namespace fluoray {
+
+// How densely FluoRender's slices sample a ray, relative to fluoray's r samples per voxel
+// (MarchSettings::stepScale): FluoRender draws a volume as view-aligned slices
+// (VolumeRenderer::draw_volume) whose normal is the view direction snapped toward the
+// axes (compute_snapview, snap 0.4: a component below 0.3 in magnitude is dropped, one
+// from 0.3 to 0.4 is scaled by 4·(|c| − 0.3)/|c|), taken into the texture's unit cube
+// (scaled by the world extent n·spacing, then normalised: v). The slices lie
+// dt = |(1/nx, 1/ny, 1/nz)| / R(v) / r apart in texture units along v, with R the rate
+// scale of compute_rate_scale: for n = (nx/nz, ny/nz, √(sz/max(sx, sy)) when that ratio
+// is in (1, 100), else 1) and a_i = 1/v_i over the components |v_i| ≥ 1e-4, R = n_i for
+// one component, n_i·n_j·√(a_i² + a_j²)/√(n_i²a_i² + n_j²a_j²) for two, and
+// n_x·n_y·n_z·√(a_x²a_y² + a_y²a_z² + a_z²a_x²)/√(n_x²a_x²n_y²a_y² + n_x²a_x²n_z²a_z² +
+// n_y²a_y²n_z²a_z²) for three. Along a world ray d (unit) consecutive slices are
+// dt/|v·(d/(n·spacing))| apart; fluoray steps 1/r voxels of index space, |d/spacing|
+// per world unit. The ratio is independent of r: 1.019 for golgi (147 × 137 × 25 voxels
+// of 0.351 × 0.351 × 0.388 µm) seen along z, 0.970 along x. 1 for degenerate input.
+double FluoRenderSliceDensity(glm::ivec3 size, glm::dvec3 spacing, glm::dvec3 viewDir);
+
+}  // namespace fluoray
