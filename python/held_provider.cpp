@@ -1,5 +1,7 @@
 #include "python/held_provider.h"
 
+#include <algorithm>
+
 #include "core/error.h"
 #include "io/format.h"
 
@@ -7,9 +9,9 @@ namespace fluoray::python {
 
 void HeldProvider::AddDataset(const std::string &name, std::shared_ptr<const Dataset> dataset) {
     datasets_[name] = std::move(dataset);
-    // Respaced borrows of a replaced dataset would outlive nothing but stay stale.
-    for (auto it = respaced_.begin(); it != respaced_.end();)
-        it = std::get<0>(it->first) == name ? respaced_.erase(it) : std::next(it);
+    // Adjusted borrows of a replaced dataset would show the old voxels.
+    for (auto it = adjusted_.begin(); it != adjusted_.end();)
+        it = std::get<0>(it->first) == name ? adjusted_.erase(it) : std::next(it);
 }
 
 void HeldProvider::AddMesh(const std::string &name, std::shared_ptr<const Mesh> mesh) {
@@ -37,20 +39,30 @@ const Volume &HeldProvider::Get(const VolumeRef &ref, int frame) {
         throw Error(ref.file + ": time point " + std::to_string(t) + " is outside 0 to " +
                     std::to_string(d.info.frames - 1));
     const Volume &v = d.At(ref.channel, t);
-    if (ref.spacing == glm::dvec3(0.0) || ref.spacing == v.spacing) return v;
-    // A scene's own voxel size: the same voxels, borrowed (the dataset outlives the map).
-    auto key =
-        std::make_tuple(ref.file, ref.channel, t, ref.spacing.x, ref.spacing.y, ref.spacing.z);
-    auto r = respaced_.find(key);
-    if (r != respaced_.end()) return r->second;
-    Volume respaced;
-    respaced.size = v.size, respaced.type = v.type, respaced.spacing = ref.spacing;
-    respaced.unit = v.unit, respaced.dataMin = v.dataMin, respaced.dataMax = v.dataMax;
-    respaced.headerMax = v.headerMax, respaced.rangeMin = v.rangeMin;
-    respaced.rangeMax = v.rangeMax;
-    respaced.bytes =
+    // What the scene and a movie change: the spacing, and the value range.
+    const glm::dvec3 spacing = ref.spacing == glm::dvec3(0.0) ? v.spacing : ref.spacing;
+    float headerMax = v.headerMax, rangeMin = v.rangeMin, rangeMax = v.rangeMax;
+    const bool fixed = rangeFrame >= 0 && rangeFrame < d.info.frames;
+    if (fixed) {
+        const Volume &r = d.At(ref.channel, rangeFrame);
+        if (v.type == VoxelType::U16) headerMax = std::max(v.headerMax, MaxValue(r));
+        if (v.type == VoxelType::F32) rangeMin = r.rangeMin, rangeMax = r.rangeMax;
+    }
+    if (spacing == v.spacing && headerMax == v.headerMax && rangeMin == v.rangeMin &&
+        rangeMax == v.rangeMax)
+        return v;
+    auto key = std::make_tuple(ref.file, ref.channel, t, spacing.x, spacing.y, spacing.z,
+                               fixed ? rangeFrame : -1);
+    auto found = adjusted_.find(key);
+    if (found != adjusted_.end()) return found->second;
+    Volume a;
+    a.size = v.size, a.type = v.type, a.spacing = spacing, a.unit = v.unit;
+    a.dataMin = v.dataMin, a.dataMax = v.dataMax;
+    a.headerMax = headerMax, a.rangeMin = rangeMin, a.rangeMax = rangeMax;
+    // The same voxels, borrowed: the held dataset outlives the map.
+    a.bytes =
         VoxelBuffer::Borrow(const_cast<std::byte *>(v.bytes.data()), v.bytes.size(), it->second);
-    return respaced_.emplace(key, std::move(respaced)).first->second;
+    return adjusted_.emplace(key, std::move(a)).first->second;
 }
 
 const Mesh &HeldProvider::GetMesh(const std::string &file) {

@@ -34,9 +34,13 @@ class HeldProvider : public VolumeProvider {
     // A held dataset's info; a file not held yet is read first (LoadFile).
     DatasetInfo Info(const std::string &file) override;
 
-    // One render at a time per provider (the respaced volumes and the mesh BVH cache are
+    // One render at a time per provider (the adjusted volumes and the mesh BVH cache are
     // per provider); different providers render concurrently.
     std::mutex &RenderMutex() { return renderMutex_; }
+
+    // ≥ 0: every time point is shown with the u16 maximum and f32 range of this one, as a
+    // movie fixes them (api/movie.h, io/lazy_dataset.h FixRange); −1: each its own.
+    int rangeFrame = -1;
 
     // A FluoRender project's compatibility settings (core/scene.h FluoRenderCompat),
     // which scene JSON does not carry: given back to every scene rendered here.
@@ -46,9 +50,10 @@ class HeldProvider : public VolumeProvider {
     // HeldProvider Private Members
     std::map<std::string, std::shared_ptr<const Dataset>> datasets_;
     std::map<std::string, std::shared_ptr<const Mesh>> meshes_;
-    // Volumes whose VolumeRef overrides the voxel size: the held voxels, borrowed, with
-    // the scene's spacing; by (file, channel, time, spacing).
-    std::map<std::tuple<std::string, int, int, double, double, double>, Volume> respaced_;
+    // Volumes shown with another spacing (the VolumeRef's) or value range (rangeFrame's)
+    // than the dataset's: the held voxels, borrowed; by (file, channel, time, spacing,
+    // range frame).
+    std::map<std::tuple<std::string, int, int, double, double, double, int>, Volume> adjusted_;
     std::mutex renderMutex_;
 };
 

@@ -22,6 +22,7 @@
 #include "api/default_scene.h"
 #include "api/movie.h"
 #include "api/open_scene.h"
+#include "core/allocation.h"
 #include "core/error.h"
 #include "core/parallel.h"
 #include "imagespace/tone_map.h"
@@ -196,7 +197,7 @@ Scene ParseSceneJson(const std::string &json) {
 }
 
 py::tuple Render(HeldProvider &provider, const std::string &sceneJson, const std::string &engine,
-                 int threads) {
+                 int threads, int rangeFrame) {
     Scene scene = ParseSceneJson(sceneJson);
     if (provider.compat) scene.fluorender = *provider.compat;
     RenderOptions options;
@@ -208,6 +209,7 @@ py::tuple Render(HeldProvider &provider, const std::string &sceneJson, const std
     {
         py::gil_scoped_release nogil;
         std::lock_guard<std::mutex> lock(provider.RenderMutex());
+        provider.rangeFrame = rangeFrame;
         const auto start = std::chrono::steady_clock::now();
         image = RenderScene(scene, provider, options);
         seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -275,6 +277,9 @@ using namespace fluoray::python;
 
 PYBIND11_MODULE(_fluoray, m) {
     m.doc() = "fluoray's C++ library (use the fluoray package)";
+    // As the fluoray executable: frames reuse their freed buffers instead of faulting
+    // fresh pages in each frame (core/allocation.h). Process-wide; peak memory unchanged.
+    KeepLargeAllocations();
     static py::exception<Error> error(m, "Error", PyExc_RuntimeError);
     py::register_exception_translator([](std::exception_ptr p) {
         try {
@@ -325,7 +330,7 @@ PYBIND11_MODULE(_fluoray, m) {
              [](HeldProvider &p, const std::string &name, const py::array &v, const py::array &t,
                 const py::object &n) { p.AddMesh(name, MeshFromArrays(name, v, t, n)); })
         .def("render", &Render, py::arg("scene_json"), py::arg("engine") = "fast",
-             py::arg("threads") = 0)
+             py::arg("threads") = 0, py::arg("range_frame") = -1)
         .def(
             "default_scene",
             [](HeldProvider &p, const std::vector<std::string> &names, int channel) {

@@ -54,7 +54,7 @@ def _overridden(scene, size, mode, channel_mode, camera, channels):
 
 
 def render(scene, size=None, threads=None, depth=False, engine="fast", mode=None,
-           channel_mode=None, channels=None, **camera):
+           channel_mode=None, channels=None, _range_frame=-1, **camera):
     """Renders `scene` (a Scene, or data for Scene.from_data) to an Image: (height,
     width, 4) float32 premultiplied RGBA, bit for bit what ``fluoray render`` writes to
     a float TIFF for the same scene; with ``depth=True``, returns (image, depth).
@@ -75,29 +75,33 @@ def render(scene, size=None, threads=None, depth=False, engine="fast", mode=None
     threads = 0 if threads is None else int(threads)
     if threads < 0:
         raise _fluoray.Error(f"threads: must be positive (or None for every core), got {threads}")
-    color, d, seconds = scene._provider.render(json.dumps(data), str(engine), threads)
+    color, d, seconds = scene._provider.render(json.dumps(data), str(engine), threads,
+                                               int(_range_frame))
     img = _image(color, d)
     img.render_seconds = seconds  # RenderScene's own time (bench/python_bench.py)
     return (img, d) if depth else img
 
 
-def movie(scene, rotate=None, frames=0, time=None, easing="linear", threads=None,
-          **kwargs):
+def movie(scene, rotate=None, frames=0, time=None, easing="linear", per_frame_range=False,
+          threads=None, **kwargs):
     """The frames of a movie as an iterator of Images, planned as ``fluoray movie``
     plans them (api/movie.h PlanMovie): `rotate` "AXIS[:DEGREES]" (frame i turns the
     camera by DEGREES * E(i / N) about x, y or z), `time` "START:END[:STEP]" (the time
     points to play), the scene's key frames (Scene.from_file of a .json), `frames` N (0:
     from the plan's rules), `easing` "linear" or "smoothstep". With none of them, a time
     series plays its time points and a still volume turns 360 degrees about y. Other
-    keywords are render's, applied to every frame. Each time point is shown with its own
-    value range (the CLI's --per-frame-range)."""
+    keywords are render's, applied to every frame. As in the CLI, every time point is
+    shown with the u16 maxima and f32 ranges of the movie's first one, unless
+    `per_frame_range`."""
     scene = _as_scene(scene)
     scene._sync_files()
     keys = json.dumps({"keyframes": scene.keyframes}) if scene.keyframes else "{}"
     plan = scene._provider.plan_movie(json.dumps(scene._data), keys, rotate or "", time or "",
                                       int(frames), str(easing))
-    for text in plan:
-        yield render(Scene(json.loads(text), scene._provider), threads=threads, **kwargs)
+    scenes = [json.loads(text) for text in plan]
+    fixed = -1 if per_frame_range or not scenes else int(scenes[0]["view"]["frame"])
+    for data in scenes:
+        yield render(Scene(data, scene._provider), threads=threads, _range_frame=fixed, **kwargs)
 
 
 def turntable(scene, frames=36, degrees=360.0, axis="y", **kwargs):

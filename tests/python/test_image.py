@@ -85,3 +85,20 @@ def test_turntable_equals_cli_movie(cli, tmp_path):
     for i, f in enumerate(frames):
         assert same_bits(f, tifffile.imread(tmp_path / f"f_{i:02d}.tif")), i
     assert not same_bits(frames[0], frames[1])
+
+
+def test_time_lapse_movie_equals_cli_movie(cli, tmp_path):
+    # Three time points, each dimmer than the last: the movie shows every one with the
+    # first one's u16 maximum, as `fluoray movie` does (unless per_frame_range).
+    a = np.stack([blobs((8, 20, 24), np.uint16, seed=s) * (3 - s) for s in range(3)])
+    a = a[:, np.newaxis]  # (t, c, z, y, x)
+    path = tmp_path / "series.tif"
+    write_imagej(path, a, (2.0, 0.5, 0.5), "TCZYX")
+    cli("movie", path, "-o", tmp_path / "t_%02d.tif", "--time", "0:2", "--size", "40x32")
+    vol = fluoray.Volume(a, spacing=(2.0, 0.5, 0.5), axes="TCZYX")
+    frames = list(fluoray.movie(vol, time="0:2", size=(40, 32)))
+    assert len(frames) == 3
+    for i, f in enumerate(frames):
+        assert same_bits(f, tifffile.imread(tmp_path / f"t_{i:02d}.tif")), i
+    own = list(fluoray.movie(vol, time="0:2", size=(40, 32), per_frame_range=True))
+    assert same_bits(own[0], frames[0]) and not same_bits(own[2], frames[2])
