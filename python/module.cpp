@@ -295,8 +295,9 @@ PYBIND11_MODULE(_fluoray, m) {
         .def_property_readonly("frames", [](const Dataset &d) { return d.info.frames; })
         .def("info_json", [](const Dataset &d) { return DatasetInfoJson(d).dump(); })
         .def("array", &VolumeArray, py::arg("channel"), py::arg("frame"))
-        .def("address", [](const Dataset &d, int c, int t) {
-            return reinterpret_cast<uintptr_t>(d.At(c, t).bytes.data());
+        .def("address", [](const std::shared_ptr<Dataset> &d, int c, int t) {
+            VolumeArray(d, c, t);  // checks the indices
+            return reinterpret_cast<uintptr_t>(d->At(c, t).bytes.data());
         });
 
     m.def("dataset_from_arrays", &DatasetFromArrays, py::arg("frames"), py::arg("spacing_xyz"),
@@ -314,21 +315,31 @@ PYBIND11_MODULE(_fluoray, m) {
 
     py::class_<HeldProvider>(m, "_Provider")
         .def(py::init<>())
-        .def("add_dataset", &HeldProvider::AddDataset)
+        .def("add_dataset",
+             [](HeldProvider &p, const std::string &name, std::shared_ptr<Dataset> d) {
+                 // Not while the provider renders (RenderMutex), and without the GIL
+                 // while waiting for that render.
+                 py::gil_scoped_release nogil;
+                 std::lock_guard<std::mutex> lock(p.RenderMutex());
+                 p.AddDataset(name, std::move(d));
+             })
         .def("has_dataset", &HeldProvider::HasDataset)
         .def("has_mesh", &HeldProvider::HasMesh)
         .def("add_mesh_file",
              [](HeldProvider &p, const std::string &name, const std::string &path) {
-                 std::shared_ptr<Mesh> mesh;
-                 {
-                     py::gil_scoped_release nogil;
-                     mesh = std::make_shared<Mesh>(ReadMesh(path));
-                 }
-                 p.AddMesh(name, mesh);
+                 py::gil_scoped_release nogil;
+                 auto mesh = std::make_shared<Mesh>(ReadMesh(path));
+                 std::lock_guard<std::mutex> lock(p.RenderMutex());
+                 p.AddMesh(name, std::move(mesh));
              })
         .def("add_mesh_arrays",
              [](HeldProvider &p, const std::string &name, const py::array &v, const py::array &t,
-                const py::object &n) { p.AddMesh(name, MeshFromArrays(name, v, t, n)); })
+                const py::object &n) {
+                 auto mesh = MeshFromArrays(name, v, t, n);
+                 py::gil_scoped_release nogil;
+                 std::lock_guard<std::mutex> lock(p.RenderMutex());
+                 p.AddMesh(name, std::move(mesh));
+             })
         .def("render", &Render, py::arg("scene_json"), py::arg("engine") = "fast",
              py::arg("threads") = 0, py::arg("range_frame") = -1)
         .def(
