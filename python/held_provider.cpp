@@ -28,8 +28,8 @@ const Volume &HeldProvider::Get(const VolumeRef &ref, int frame) {
     auto it = datasets_.find(ref.file);
     if (it == datasets_.end())
         throw Error(ref.file +
-                    ": no such dataset in the scene (add it with Scene.add_volume or "
-                    "open the file with fluoray.open)");
+                    ": no such dataset in the scene, nor such a file (add data with "
+                    "Scene.add_data)");
     const Dataset &d = *it->second;
     const int t = ref.frame >= 0 ? ref.frame : frame;
     if (ref.channel < 0 || ref.channel >= d.info.channels)
