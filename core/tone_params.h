@@ -16,14 +16,6 @@ struct ToneParams {
     ToneParams(glm::vec3 gamma_, glm::vec3 brightness_, glm::vec3 equalize_)
         : gamma(gamma_), brightness(brightness_), equalize(equalize_) {}
 
-    // From the values FluoRender's UI shows: gamma_UI in 0.1–4 gives Γ = 1/gamma_UI;
-    // brightness_UI in −256…256 gives B = 1 + brightness_UI/256; H is shown as is.
-    static float GammaFromUi(float gammaUi) { return 1.0f / gammaUi; }
-    static float BrightnessFromUi(float brightnessUi) { return 1.0f + brightnessUi / 256.0f; }
-    static ToneParams FromUi(glm::vec3 gammaUi, glm::vec3 brightnessUi, glm::vec3 equalize) {
-        return ToneParams(1.0f / gammaUi, 1.0f + brightnessUi / 256.0f, equalize);
-    }
-
     glm::vec3 gamma{1.0f};       // Γ, exponent per RGB component
     glm::vec3 brightness{1.0f};  // B, per RGB component, before f(B)
     glm::vec3 equalize{0.0f};    // H in [0, 1], per RGB component

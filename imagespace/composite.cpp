@@ -44,10 +44,6 @@ bool Add(Image &dst, const Image &a, const Image &b, ROI roi) {
 bool Over(Image &dst, const Image &front, const Image &back, ROI roi) {
     return Binary(dst, front, back, roi, [](glm::vec4 x, glm::vec4 y) { return OverPixel(x, y); });
 }
-bool Max(Image &dst, const Image &a, const Image &b, ROI roi) {
-    return Binary(dst, a, b, roi, [](glm::vec4 x, glm::vec4 y) { return MaxPixel(x, y); });
-}
-
 Image Add(const Image &a, const Image &b) {
     return Value("Add", a, b,
                  [](Image &d, const Image &x, const Image &y, ROI r) { return Add(d, x, y, r); });
@@ -56,9 +52,4 @@ Image Over(const Image &front, const Image &back) {
     return Value("Over", front, back,
                  [](Image &d, const Image &x, const Image &y, ROI r) { return Over(d, x, y, r); });
 }
-Image Max(const Image &a, const Image &b) {
-    return Value("Max", a, b,
-                 [](Image &d, const Image &x, const Image &y, ROI r) { return Max(d, x, y, r); });
-}
-
 }  // namespace fluoray

@@ -2,7 +2,6 @@
 // RGBA. Depth of the result is the nearer of the two (min) in every operator.
 //   Add:  a + b per component, unclamped (composite mode; clamped only at display).
 //   Over: front + (1 − front.a)·back (layered mode, front in layer order).
-//   Max:  per-component maximum, alpha included (MIP groups).
 // Conventions as in imagespace/tone_map.h: dst takes the first operand's size; false when
 // the operands differ in size. dst may be either operand.
 #pragma once
@@ -21,15 +20,10 @@ inline glm::vec4 AddPixel(glm::vec4 a, glm::vec4 b) {
 inline glm::vec4 OverPixel(glm::vec4 front, glm::vec4 back) {
     return front + (1.0f - front.a) * back;
 }
-inline glm::vec4 MaxPixel(glm::vec4 a, glm::vec4 b) {
-    return {std::max(a.r, b.r), std::max(a.g, b.g), std::max(a.b, b.b), std::max(a.a, b.a)};
-}
 
 bool Add(Image &dst, const Image &a, const Image &b, ROI roi = {});
 bool Over(Image &dst, const Image &front, const Image &back, ROI roi = {});
-bool Max(Image &dst, const Image &a, const Image &b, ROI roi = {});
 Image Add(const Image &a, const Image &b);
 Image Over(const Image &front, const Image &back);
-Image Max(const Image &a, const Image &b);
 
 }  // namespace fluoray

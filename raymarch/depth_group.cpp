@@ -158,7 +158,8 @@ PixelResult IntegrateRayDepthGroup(const Ray &ray, const std::vector<MarchContex
         for (const MarchContext &ctx : contexts) {
             GroupSample s = EvaluateSampleAny(ctx, p, ray.d);
             if (!s.contributes) continue;
-            if (wantSurface && out.surfaceDepth == kInfinity && s.t * s.t * ctx.tf.alpha >= 0.05f)
+            if (wantSurface && out.surfaceDepth == kInfinity &&
+                s.t * s.t * ctx.tf.alpha >= kSurfaceAlpha)
                 out.surfaceDepth = depth;
             if (dvr) {
                 float transmit = 1.0f - acc.a;

@@ -270,7 +270,7 @@ PixelResult FastDvr(const Ray &ray, const FastContext &fc, const RaySetup &r, Ti
                 c.r *= 1.0f - f, c.g *= 1.0f - f, c.b *= 1.0f - f;
             }
             if (ctx.settings.surfaceDepth && out.surfaceDepth == kInfinity &&
-                tt * tt * tf.alpha >= 0.05f)
+                tt * tt * tf.alpha >= kSurfaceAlpha)
                 out.surfaceDepth = r.depth0 + t * r.depthPerT;
             float transmit = 1.0f - acc.a;
             acc.r += transmit * c.r;
@@ -328,7 +328,7 @@ PixelResult FastMip(const FastContext &fc, const RaySetup &r, TileStats *st) {
             float t = SampleT(r, j);
             glm::vec4 c = SampleColor(tf, tt);
             mx = glm::max(mx, c);
-            if (pending() && tt * tt * tf.alpha >= 0.05f) {
+            if (pending() && tt * tt * tf.alpha >= kSurfaceAlpha) {
                 out.surfaceDepth = r.depth0 + t * r.depthPerT;
                 below = MipSkipBelow(vBest);
             }

@@ -142,7 +142,7 @@ PixelResult IntegrateDvr(const Ray &ray, const MarchContext &ctx, const RaySetup
                 c.r *= 1.0f - f, c.g *= 1.0f - f, c.b *= 1.0f - f;
             }
             if (ctx.settings.surfaceDepth && out.surfaceDepth == kInfinity &&
-                tt * tt * tf.alpha >= 0.05f)
+                tt * tt * tf.alpha >= kSurfaceAlpha)
                 out.surfaceDepth = r.depth0 + t * r.depthPerT;
         } else if (tf.solid) {
             c = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
@@ -205,7 +205,7 @@ PixelResult IntegrateMip(const Ray &ray, const MarchContext &ctx, const RaySetup
         glm::vec4 c = SampleColor(tf, tt);
         mx = glm::max(mx, c);
         if (ctx.settings.surfaceDepth && out.surfaceDepth == kInfinity &&
-            tt * tt * tf.alpha >= 0.05f)
+            tt * tt * tf.alpha >= kSurfaceAlpha)
             out.surfaceDepth = r.depth0 + t * r.depthPerT;
         // The brightest sample (first one on ties) carries depth and the attribute.
         if (tt > best) best = tt, bestV = v, bestT = t, bestP = p;
@@ -259,7 +259,7 @@ bool CompositeSurfaceHits(const SurfaceHits *hits, size_t *next, float tLimit,
             float f = Fog(ctx, s.depth);
             c.r *= 1.0f - f, c.g *= 1.0f - f, c.b *= 1.0f - f;
         }
-        if (ctx.settings.surfaceDepth && out->surfaceDepth == kInfinity && c.a >= 0.05f)
+        if (ctx.settings.surfaceDepth && out->surfaceDepth == kInfinity && c.a >= kSurfaceAlpha)
             out->surfaceDepth = s.depth;
         CompositeOver(c, acc);
         if (!*depthSet && acc->a > 0.5f) *depth = s.depth, *depthSet = true;

@@ -8,6 +8,10 @@
 
 namespace fluoray {
 
+// The shadow's depth pass (spec section 5): a pixel's surface is its nearest sample whose
+// t²·A reaches this (the transferred value squared times the channel's alpha).
+constexpr float kSurfaceAlpha = 0.05f;
+
 struct MarchSettings {
     RenderMode mode = RenderMode::Dvr;
     Interpolation interpolation = Interpolation::Linear;

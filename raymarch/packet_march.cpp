@@ -383,7 +383,7 @@ struct Packet {
     FLUORAY_PACKET_INLINE void CompositeHits(MF due, VF t) {
         const DF df;
         const DI di;
-        const VF alphaSurface = hn::Set(df, 0.05f);
+        const VF alphaSurface = hn::Set(df, kSurfaceAlpha);
         do {
             const VF r = hn::Load(df, s.hitR), g = hn::Load(df, s.hitG), b = hn::Load(df, s.hitB),
                      a = hn::Load(df, s.hitA), d = hn::Load(df, s.hitDepth);
@@ -523,8 +523,9 @@ struct Packet {
             r = hn::Mul(r, k), g = hn::Mul(g, k), b = hn::Mul(b, k);
         }
         if (wantSurface) {
-            MF first = hn::And(hn::And(pass, hn::Eq(surface, inf)),
-                               hn::Ge(hn::Mul(hn::Mul(tt, tt), cc.alpha), hn::Set(df, 0.05f)));
+            MF first =
+                hn::And(hn::And(pass, hn::Eq(surface, inf)),
+                        hn::Ge(hn::Mul(hn::Mul(tt, tt), cc.alpha), hn::Set(df, kSurfaceAlpha)));
             surface = hn::IfThenElse(first, here, surface);
         }
         // Front-to-back "over" on premultiplied colour.
@@ -661,9 +662,9 @@ struct Packet {
                 c2 = hn::IfThenElse(pass, hn::Max(c2, b), c2);
                 c3 = hn::IfThenElse(pass, hn::Max(c3, a), c3);
                 if (wantSurface) {
-                    MF first =
-                        hn::And(hn::And(pass, pending),
-                                hn::Ge(hn::Mul(hn::Mul(tt, tt), c.alpha), hn::Set(df, 0.05f)));
+                    MF first = hn::And(
+                        hn::And(pass, pending),
+                        hn::Ge(hn::Mul(hn::Mul(tt, tt), c.alpha), hn::Set(df, kSurfaceAlpha)));
                     surface = hn::IfThenElse(first, here, surface);
                     pending = hn::Eq(surface, inf);
                 }

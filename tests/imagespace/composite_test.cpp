@@ -58,13 +58,6 @@ TEST(Composite, OverByHand) {
     EXPECT_FLOAT_EQ(c.a, 0.9f);
 }
 
-TEST(Composite, MaxPerComponent) {
-    Image a = RandomPremultiplied(13, 11, 6), b = RandomPremultiplied(13, 11, 7);
-    Image m = Max(a, b);
-    for (size_t i = 0; i < a.rgba.size(); ++i) EXPECT_EQ(m.rgba[i], std::max(a.rgba[i], b.rgba[i]));
-    EXPECT_EQ(Max(a, a).rgba, a.rgba);
-}
-
 TEST(Composite, InPlaceAndMismatch) {
     Image a = RandomPremultiplied(9, 7, 8), b = RandomPremultiplied(9, 7, 9);
     Image expected = Over(a, b);
@@ -73,7 +66,7 @@ TEST(Composite, InPlaceAndMismatch) {
     EXPECT_EQ(back.rgba, expected.rgba);
     Image small(3, 3), out;
     EXPECT_FALSE(Add(out, a, small));
-    EXPECT_THROW(Max(a, small), Error);
+    EXPECT_THROW(Add(a, small), Error);
 }
 
 TEST(Composite, ThreadCountIndependent) {
