@@ -60,6 +60,10 @@ find_package(CLI11 REQUIRED)
 find_package(pugixml REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+# fluoray serve's HTTP server: cpp-httplib, Debian's libcpp-httplib-dev (a compiled
+# library; its pkg-config flags must be used, they change the header's classes).
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+find_package(JPEG REQUIRED)
 
 # One library per folder. Sources are globbed so that adding a file to a module needs
 # no edit here; each module lists its dependencies once.
@@ -90,12 +94,26 @@ fluoray_module(raymarch DEPS fluoray_core embree hwy::hwy)
 fluoray_module(fluorender DEPS fluoray_imagespace)
 fluoray_module(render DEPS fluoray_raymarch fluoray_imagespace fluoray_fluorender)
 # api/ is the one library path the front doors share (the CLI, the service, the Python
-# module): opening inputs into scenes, default scenes, volume providers over io/.
+# module): opening inputs into scenes, default scenes, volume providers over io/,
+# auto-contrast.
 fluoray_module(api DEPS fluoray_render fluoray_io nlohmann_json::nlohmann_json)
+# serve/: fluoray serve's request handling, sessions, render queue and HTTP binding; the
+# viewer's files (serve/viewer/) compiled in.
+fluoray_module(serve DEPS fluoray_api PkgConfig::HTTPLIB JPEG::JPEG PNG::PNG)
+file(GLOB viewer_files CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/serve/viewer/*)
+string(REPLACE ";" "|" viewer_list "${viewer_files}")
+add_custom_command(
+  OUTPUT ${CMAKE_BINARY_DIR}/serve_assets.cpp
+  COMMAND ${CMAKE_COMMAND} "-DFILES=${viewer_list}" -DOUTPUT=${CMAKE_BINARY_DIR}/serve_assets.cpp
+          -P ${CMAKE_SOURCE_DIR}/serve/embed_assets.cmake
+  DEPENDS ${viewer_files} ${CMAKE_SOURCE_DIR}/serve/embed_assets.cmake
+  COMMENT "Embedding the viewer's files" VERBATIM)
+target_sources(fluoray_serve PRIVATE ${CMAKE_BINARY_DIR}/serve_assets.cpp)
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.cpp)
 add_executable(fluoray ${cli_srcs})
-target_link_libraries(fluoray PRIVATE fluoray_api CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(fluoray PRIVATE fluoray_api fluoray_serve CLI11::CLI11
+                      nlohmann_json::nlohmann_json)
 
 if(FLUORAY_BUILD_TESTS)
   enable_testing()
@@ -110,8 +128,9 @@ if(FLUORAY_BUILD_TESTS)
   set(test_libs_render fluoray_render fluoray_io)
   set(test_libs_fluorender fluoray_fluorender)
   set(test_libs_api fluoray_api)
+  set(test_libs_serve fluoray_serve)
   set(test_libs_cli fluoray_api nlohmann_json::nlohmann_json)
-  foreach(mod core io imagespace raymarch fluorender render api cli)
+  foreach(mod core io imagespace raymarch fluorender render api serve cli)
     file(GLOB_RECURSE tsrcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${mod}/*_test.cpp)
     if(tsrcs)
       add_executable(fluoray_${mod}_test ${tsrcs})
@@ -129,9 +148,24 @@ if(FLUORAY_BUILD_TESTS)
                            DISCOVERY_TIMEOUT 60)
     endif()
   endforeach()
+  # The viewer end to end in headless Chromium (tests/serve/viewer_e2e.py, ~20 s): the
+  # Release suite only; under ASan the renders are too slow for a browser test's waits.
+  find_program(FLUORAY_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  if(FLUORAY_SYSTEM_PYTHON AND NOT FLUORAY_SANITIZE)
+    add_test(NAME serve_viewer_e2e
+             COMMAND ${FLUORAY_SYSTEM_PYTHON} ${CMAKE_SOURCE_DIR}/tests/serve/viewer_e2e.py
+                     $<TARGET_FILE:fluoray> ${FLUORAY_DATA_DIR} ${CMAKE_BINARY_DIR}/serve-viewer.png)
+    set_tests_properties(serve_viewer_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180
+                         RUN_SERIAL TRUE)
+  endif()
 endif()
 
+
 if(FLUORAY_BUILD_BENCH)
+  # The benchmark volume as a file, for benchmarks of the executable (bench/serve_load.py).
+  add_executable(write_bench_volume ${CMAKE_SOURCE_DIR}/bench/write_bench_volume.cpp)
+  target_link_libraries(write_bench_volume PRIVATE fluoray_render)
+  target_include_directories(write_bench_volume PRIVATE ${CMAKE_SOURCE_DIR})
   find_package(benchmark REQUIRED)
   file(GLOB bsrcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*_bench.cpp)
   foreach(src ${bsrcs})

@@ -14,5 +14,6 @@ void AddTonemapCommand(CLI::App &app);
 void AddSceneCommand(CLI::App &app);
 void AddCompareCommand(CLI::App &app);
 void AddMovieCommand(CLI::App &app);
+void AddServeCommand(CLI::App &app);
 
 }  // namespace fluoray::cli

@@ -19,6 +19,7 @@ int main(int argc, char **argv) {
     fluoray::cli::AddTonemapCommand(app);
     fluoray::cli::AddCompareCommand(app);
     fluoray::cli::AddMovieCommand(app);
+    fluoray::cli::AddServeCommand(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError &e) {

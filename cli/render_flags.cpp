@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "api/auto_contrast.h"
 #include "api/default_scene.h"
 #include "api/open_scene.h"
 #include "core/error.h"
@@ -64,6 +65,11 @@ void AddRenderFlags(CLI::App *cmd, RenderFlags &o, bool withOutput) {
     cmd->add_option("--offset", o.tf.offset, "Offset (saturation) m");
     cmd->add_option("--boundary", o.tf.boundary, "Extract-boundary gradient threshold, 0-0.5");
     cmd->add_option("--low", o.tf.low, "Low threshold, 0-1");
+    cmd->add_option("--auto-contrast", o.autoContrast,
+                    "Fit each channel's low threshold and offset to its data: the PERCENT and "
+                    "100-PERCENT percentiles (default 0.35, as Fiji's Auto); replaces --low "
+                    "and --offset")
+        ->expected(0, 1);
     cmd->add_option("--high", o.tf.high, "High threshold, 0-1");
     cmd->add_option("--softness", o.tf.softness, "Soft-threshold width w");
     cmd->add_option("--alpha", o.tf.alpha, "Alpha A, 0-1");
@@ -249,8 +255,11 @@ Scene SceneFromFlags(const std::vector<std::string> &files, const std::vector<Da
 
 Scene SceneFromInput(const std::string &input, VolumeProvider &volumes, const RenderFlags &flags,
                      const CLI::App &cmd, std::vector<Keyframe> *keyframes) {
-    if (InputKindOf(input) == InputKind::DataFile)
-        return SceneFromFlags({input}, {volumes.Info(input)}, flags);
+    if (InputKindOf(input) == InputKind::DataFile) {
+        Scene scene = SceneFromFlags({input}, {volumes.Info(input)}, flags);
+        ApplyAutoContrastFlag(scene, volumes, flags, cmd);
+        return scene;
+    }
     OpenedScene opened = OpenScene(input, volumes);
     for (const std::string &w : opened.warnings)
         std::fprintf(stderr, "fluoray: warning: %s\n", w.c_str());
@@ -258,7 +267,18 @@ Scene SceneFromInput(const std::string &input, VolumeProvider &volumes, const Re
     if (cmd.count("--size")) ParseSize(flags.size, &opened.scene.width, &opened.scene.height);
     if (cmd.count("--frame")) opened.scene.frame = flags.frame;
     if (keyframes) *keyframes = std::move(opened.keyframes);
+    ApplyAutoContrastFlag(opened.scene, volumes, flags, cmd);
     return opened.scene;
+}
+
+void ApplyAutoContrastFlag(Scene &scene, VolumeProvider &volumes, const RenderFlags &flags,
+                           const CLI::App &cmd) {
+    if (!cmd.count("--auto-contrast")) return;
+    const double percent =
+        flags.autoContrast.empty() ? kDefaultAutoContrastPercent : flags.autoContrast.front();
+    if (!(percent >= 0.0 && percent < 50.0))
+        throw Error("--auto-contrast: " + std::to_string(percent) + " is outside 0 to 50 percent");
+    AutoContrast(scene, volumes, percent);
 }
 
 RenderOptions RenderOptionsFromFlags(const RenderFlags &o) {

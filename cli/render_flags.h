@@ -49,6 +49,8 @@ struct RenderFlags {
     float shadow = -1.0f;                            // shadow intensity; < 0 = off
     std::vector<float> gamma, brightness, equalize;  // group tone, UI units; 1 or 3 values
     std::vector<std::string> meshes;                 // --mesh FILE[:r,g,b[,alpha]], repeatable
+    // --auto-contrast [PERCENT] (api/auto_contrast.h); empty when given without a value.
+    std::vector<double> autoContrast;
 };
 
 // Registers the options on a subcommand. `withOutput`: adds -o/--output (required).
@@ -78,6 +80,11 @@ RenderOptions RenderOptionsFromFlags(const RenderFlags &flags);
 // `cmd`. A scene file's key frames go to *keyframes when not null.
 Scene SceneFromInput(const std::string &input, VolumeProvider &volumes, const RenderFlags &flags,
                      const CLI::App &cmd, std::vector<Keyframe> *keyframes);
+
+// --auto-contrast [PERCENT] when given on `cmd`: every channel's low threshold and offset
+// fitted to its data (api/auto_contrast.h), replacing --low and --offset.
+void ApplyAutoContrastFlag(Scene &scene, VolumeProvider &volumes, const RenderFlags &flags,
+                           const CLI::App &cmd);
 
 // Checks -o's type against --bits.
 void CheckOutput(const RenderFlags &flags);

@@ -18,7 +18,7 @@ void AddSceneCommand(CLI::App &app) {
         "for `fluoray render scene.json`)");
     cmd->add_option("FILE", *inputs, "Data files, or one FluoRender project (.vrp)")->required();
     AddRenderFlags(cmd, *opt, /*withOutput=*/false);
-    cmd->callback([opt, inputs] {
+    cmd->callback([opt, inputs, cmd] {
         if (inputs->size() == 1 && IsProjectFile(inputs->front())) {
             // A FluoRender project: its equivalent scene.
             std::fputs(SceneToJson(ReadProject(inputs->front())).c_str(), stdout);
@@ -28,6 +28,7 @@ void AddSceneCommand(CLI::App &app) {
         std::vector<DatasetInfo> infos;
         for (const std::string &f : *inputs) infos.push_back(provider.Info(f));
         Scene scene = SceneFromFlags(*inputs, infos, *opt);
+        ApplyAutoContrastFlag(scene, provider, *opt, *cmd);
         std::fputs(SceneToJson(scene).c_str(), stdout);
     });
 }

@@ -28,6 +28,9 @@ PACKAGES=(
   python3-numpy              # its arrays
   python3-setuptools         # `pip install .` of the module, offline
   python3-pytest python3-tifffile  # its tests (tests/python); tifffile writes their TIFFs
+  libcpp-httplib-dev         # fluoray serve: the HTTP/1.1 server
+  libjpeg-dev                # fluoray serve: JPEG preview frames
+  chromium chromium-driver python3-selenium  # the viewer's headless-browser test
 )
 
 install_deps() {
