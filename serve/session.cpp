@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "serve/http_message.h"
 #include "serve/token.h"
@@ -10,19 +11,53 @@ namespace fluoray::serve {
 
 void FrameBudget::Record(double pixels, double sampleRate, double ms) {
     const double work = pixels * std::max(sampleRate, 1e-3);
-    if (!(work > 0.0) || !(ms >= 0.0)) return;
-    const double c = ms / work;
-    // A moving average that follows a change of view or data within a few frames.
-    cost_ = cost_ > 0.0 ? 0.6 * cost_ + 0.4 * c : c;
+    if (!(work > 0.0) || !(ms >= 0.0) || !std::isfinite(ms)) return;
+    samples_.emplace_back(work, ms);
+    if (samples_.size() > size_t(kSamples)) samples_.erase(samples_.begin());
+}
+
+void FrameBudget::Fit(double *fixed, double *perWork) const {
+    *fixed = 0.0, *perWork = 0.0;
+    const double n = double(samples_.size());
+    if (samples_.empty()) return;
+    double sw = 0, sm = 0, sww = 0, swm = 0;
+    for (const auto &[w, m] : samples_) sw += w, sm += m, sww += w * w, swm += w * m;
+    const double var = sww - sw * sw / n;
+    if (var > 1e-9 * sww) {
+        *perWork = (swm - sw * sm / n) / var;
+        *fixed = (sm - *perWork * sw) / n;
+    }
+    // One size seen only, or a fit outside the model (negative parts): proportional.
+    if (!(var > 1e-9 * sww) || *perWork <= 0.0 || *fixed < 0.0) {
+        *fixed = 0.0;
+        *perWork = sm / sw;
+    }
+}
+
+double FrameBudget::FixedMs() const {
+    double f, p;
+    Fit(&f, &p);
+    return f;
+}
+
+double FrameBudget::MsPerWork() const {
+    double f, p;
+    Fit(&f, &p);
+    return p;
 }
 
 PreviewChoice FrameBudget::Choose(double pixels, double sampleRate, double budgetMs) const {
     static const double kScales[] = {1.0, 0.75, 0.5, 0.375, 0.25, 0.1875, 0.125};
     static const double kRates[] = {1.0, 0.5};
-    if (!(cost_ > 0.0)) return {0.5, 0.5};  // nothing measured yet: a safe first guess
+    if (samples_.empty()) return {0.5, 0.5};  // nothing measured yet: a safe first guess
+    double fixed, perWork;
+    Fit(&fixed, &perWork);
+    const double work = pixels * std::max(sampleRate, 1e-3);
+    // The variable part allowed: what the budget leaves, or half the fixed part.
+    const double allowed = fixed < budgetMs ? budgetMs - fixed : 0.5 * fixed;
     for (double s : kScales)
         for (double r : kRates)
-            if (cost_ * pixels * s * s * sampleRate * r <= budgetMs) return {s, r};
+            if (perWork * work * s * s * r <= allowed) return {s, r};
     return {kScales[6], kRates[1]};
 }
 

@@ -11,6 +11,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -26,20 +27,27 @@ struct PreviewChoice {
     double rateFactor = 1.0;
 };
 
-// Sizes previews from measured frame times: a frame's cost is taken as proportional to
-// its pixels times the summed sample rate of its visible channels (the samples a ray
-// takes), and the largest preview whose predicted time fits the budget is chosen.
+// Sizes previews from measured frame times. A frame's time is modelled as a fixed part
+// (the scene's set-up, bounds, the view pass) plus a part proportional to its work, the
+// pixels times the summed sample rate of its visible channels (the samples a ray takes):
+// ms = fixed + perWork · work, fitted by least squares to the last kSamples frames. A
+// preview takes the largest scale (and sample-rate factor) whose predicted time fits the
+// budget; when the fixed part alone exceeds it, the largest whose variable part stays
+// within half the fixed part (a smaller picture would hardly come sooner).
 class FrameBudget {
   public:
+    static constexpr int kSamples = 16;
     // A rendered frame: its pixels, summed sample rate and wall time.
     void Record(double pixels, double sampleRate, double ms);
     // The preview for a frame of `pixels` at summed `sampleRate` within `budgetMs`.
     PreviewChoice Choose(double pixels, double sampleRate, double budgetMs) const;
-    // Milliseconds per (pixel × sample rate), 0 before the first frame.
-    double Cost() const { return cost_; }
+    // The fitted model (0, 0 before the first frame).
+    double FixedMs() const;
+    double MsPerWork() const;
 
   private:
-    double cost_ = 0.0;
+    void Fit(double *fixed, double *perWork) const;
+    std::vector<std::pair<double, double>> samples_;  // (work, ms), oldest first
 };
 
 struct Session {
