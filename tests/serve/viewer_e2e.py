@@ -16,6 +16,7 @@ import json
 import os
 import re
 import shutil
+import socket
 import subprocess
 import sys
 import tempfile
@@ -71,6 +72,37 @@ def main():
                 return json.loads(r.read())
 
         assert api("/api/health")["status"] == "ok"
+
+        # 0. Malformed HTTP and bodies over the limit are answered (or the connection
+        # closed), never fatal: the server still answers afterwards.
+        def raw(data, read=True):
+            with socket.create_connection(("127.0.0.1", port), timeout=10) as s:
+                try:
+                    s.sendall(data)
+                except (BrokenPipeError, ConnectionResetError):
+                    pass  # the server stopped reading: its answer may still be there
+                if not read:
+                    return b""
+                out = b""
+                try:
+                    while True:
+                        chunk = s.recv(65536)
+                        if not chunk:
+                            break
+                        out += chunk
+                except (socket.timeout, ConnectionResetError):
+                    pass
+                return out
+        raw(b"\x00\xff garbage \r\n\r\n")
+        raw(b"GET /" + b"a" * 20000 + b" HTTP/1.1\r\nHost: localhost\r\n\r\n")
+        big = raw(b"POST /api/sessions HTTP/1.1\r\nHost: localhost\r\nContent-Length: 2000000\r\n"
+                  b"Connection: close\r\n\r\n" + b"{" * 2000000)
+        assert b" 413 " in big.split(b"\r\n", 1)[0], big[:200]
+        bad = raw(b"POST /api/sessions HTTP/1.1\r\nHost: localhost\r\nContent-Length: 9\r\n"
+                  b"Connection: close\r\n\r\n{\"dataset\"")
+        assert b" 400 " in bad.split(b"\r\n", 1)[0] and b'"field":"body"' in bad, bad[:300]
+        assert api("/api/health")["status"] == "ok"
+        print("malformed requests: answered, server still up")
 
         opts = webdriver.ChromeOptions()
         opts.binary_location = chromium
