@@ -586,6 +586,9 @@ function setupButtons() {
     const t = parseInt($("time").value, 10);
     $("time-out").textContent = `${t} / ${state.session.dataset.frames - 1}`;
     change({ view: { frame: t } });
+    // The histograms follow the time point once the slider rests.
+    clearTimeout(state.histogramTimer);
+    state.histogramTimer = setTimeout(() => channels().forEach((c, i) => loadHistogram(i)), 400);
   });
   $("play").addEventListener("click", () => {
     if (state.playing) { state.playing = 0; $("play").innerHTML = "&#9654;"; noteInput(); return; }

@@ -131,6 +131,27 @@ TEST_F(ServiceTest, PatchMergesIntoTheSceneAndValidatesWithTheSceneParser) {
     EXPECT_EQ(Json(s.Handle(Req("GET", at)))["view"]["camera"]["azimuth"], 0.0);
 }
 
+TEST_F(ServiceTest, PutReplacesTheSceneAfterTheSameChecks) {
+    Service s(Options());
+    std::string at = "/api/sessions/" + Open(s) + "/scene";
+    Response r = s.Handle(Req("PUT", at, R"({"version": 1, "view": {"size": [64, 32]},
+        "layers": [{"channel": {"file": "ramp.nrrd", "alpha": 0.3}}]})"));
+    ASSERT_EQ(r.status, 200) << r.body;
+    json scene = Json(s.Handle(Req("GET", at)));
+    EXPECT_EQ(scene["view"]["size"], json({64, 32}));
+    EXPECT_EQ(scene["layers"].size(), 1u);
+    EXPECT_EQ(scene["layers"][0]["channel"]["file"], "ramp.nrrd");
+    // Without version, with a file outside the root: refused, the scene unchanged.
+    EXPECT_EQ(Json(s.Handle(
+                  Req("PUT", at, R"({"layers": [{"channel": {"file": "ramp.nrrd"}}]})")))["field"],
+              "/version");
+    Response out = s.Handle(Req("PUT", at, R"({"version": 1,
+        "layers": [{"channel": {"file": "../secret.nrrd"}}]})"));
+    EXPECT_EQ(out.status, 403);
+    EXPECT_EQ(Json(out)["field"], "/layers/0/channel/file");
+    EXPECT_EQ(Json(s.Handle(Req("GET", at))), scene);
+}
+
 TEST_F(ServiceTest, FrameIsTheLibrarysRenderOfTheSessionScene) {
     Service s(Options());
     std::string id = Open(s);
