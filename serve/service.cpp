@@ -343,8 +343,25 @@ json Service::InfoOf(const std::string &name, const std::string &file) {
     }
     json j;
     try {
-        Dataset ds = ReadDataset(file);
-        j = DatasetInfoJson(ds);
+        // The value ranges of `info --json` need every voxel: a dataset larger than the
+        // volume cache (or 4 GiB) is described from its header alone, without "range",
+        // so listing a folder of large series never reads them whole.
+        const fluoray::DatasetInfo header = cache_.Info(file);
+        const uint64_t bytes = uint64_t(header.size.x) * uint64_t(header.size.y) *
+                               uint64_t(header.size.z) * uint64_t(header.channels) *
+                               uint64_t(header.frames) * VoxelBytes(header.type);
+        if (bytes > std::min<uint64_t>(options_.cacheBytes, uint64_t(4) << 30)) {
+            Dataset described;
+            described.info = header;
+            described.info.frames = 0;  // no volumes: DatasetInfoJson reads no range
+            j = DatasetInfoJson(described);
+            j["frames"] = header.frames;
+            j.erase("range");
+            j["range_omitted"] = "the dataset is larger than the volume cache";
+        } else {
+            Dataset ds = ReadDataset(file);
+            j = DatasetInfoJson(ds);
+        }
         j["path"] = name;  // never the real path
     } catch (const Error &e) {
         // The reader's message, with the real path replaced by the name.

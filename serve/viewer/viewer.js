@@ -567,7 +567,7 @@ async function showInfo(name) {
   if (res.ok && state.session && state.session.dataset.name === name) {
     const info = (await res.json()).info;
     add("format", info.format);
-    info.range.forEach((r, c) => add(`range ${c}`, `${r[0]} – ${r[1]}`));
+    (info.range || []).forEach((r, c) => add(`range ${c}`, `${r[0]} – ${r[1]}`));
   }
 }
 

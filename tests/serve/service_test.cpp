@@ -68,6 +68,20 @@ TEST_F(ServiceTest, HealthAndDatasetsNameFilesRelativeToTheRoot) {
     EXPECT_EQ(s.Handle(Req("GET", "/api/health")).status, 200);
 }
 
+TEST_F(ServiceTest, DatasetsLargerThanTheCacheAreDescribedFromTheirHeaders) {
+    ServiceOptions o = Options();
+    o.cacheBytes = 4096;  // ball.nrrd holds 24³ = 13824 voxel bytes
+    Service s(o);
+    Response r = s.Handle(Req("GET", "/api/datasets/ball.nrrd"));
+    ASSERT_EQ(r.status, 200) << r.body;
+    json info = Json(r)["info"];
+    EXPECT_EQ(info["size"]["x"], 24);
+    EXPECT_EQ(info["frames"], 1);
+    EXPECT_FALSE(info.contains("range"));
+    EXPECT_TRUE(info.contains("range_omitted"));
+    EXPECT_EQ(info["path"], "ball.nrrd");
+}
+
 TEST_F(ServiceTest, NewSessionHasTheDefaultSceneWithDatasetNames) {
     Service s(Options());
     Response r = s.Handle(Req("POST", "/api/sessions", R"({"dataset": "ball.nrrd"})"));
