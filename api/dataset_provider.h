@@ -5,6 +5,7 @@
 #include <string>
 #include <tuple>
 
+#include "api/volume_ref.h"
 #include "core/dataset.h"
 #include "io/format.h"
 #include "render/scene_renderer.h"
@@ -28,8 +29,7 @@ class DatasetProvider : public VolumeProvider {
     ReadOptions options_;
     std::map<std::string, Dataset> datasets_;
     std::map<std::string, Mesh> meshes_;
-    // Copies of volumes whose VolumeRef overrides the voxel size, by (file, channel, time).
-    std::map<std::tuple<std::string, int, int>, Volume> respaced_;
+    RespacedVolumes respaced_;  // VolumeRefs that override the voxel size
 };
 
 }  // namespace fluoray

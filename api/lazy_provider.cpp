@@ -45,12 +45,7 @@ const Volume &LazyProvider::Get(const VolumeRef &ref, int frame) {
     const auto start = std::chrono::steady_clock::now();
     const LazyDataset &ds = Dataset(ref.file);
     const int t = ref.frame >= 0 ? ref.frame : frame;
-    if (ref.channel < 0 || ref.channel >= ds.Channels())
-        throw FileError(ref.file, "channel " + std::to_string(ref.channel) + " does not exist (" +
-                                      std::to_string(ds.Channels()) + " channels)");
-    if (t < 0 || t >= ds.Frames())
-        throw FileError(ref.file, "time point " + std::to_string(t) + " does not exist (" +
-                                      std::to_string(ds.Frames()) + " time points)");
+    CheckVolumeRef(ref, t, ds.Channels(), ds.Frames());
     FramePtr &pin = pins_[{ref.file, t}];
     if (!pin) {
         try {
@@ -63,17 +58,8 @@ const Volume &LazyProvider::Get(const VolumeRef &ref, int frame) {
         }
     }
     getSeconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const Volume &v = pin->volumes[size_t(ref.channel)];
-    if (!(ref.spacing.x > 0.0 && ref.spacing.y > 0.0 && ref.spacing.z > 0.0)) return v;
-    // A project's voxel size (FluoRender's res) replaces the file's.
-    auto key = std::make_tuple(ref.file, ref.channel, t);
-    auto it = respaced_.find(key);
-    if (it == respaced_.end() || it->second.spacing != ref.spacing) {
-        Volume copy = v;
-        copy.spacing = ref.spacing;
-        it = respaced_.insert_or_assign(key, std::move(copy)).first;
-    }
-    return it->second;
+    // The view holds the pinned frame, so its voxels outlive an early ReleaseFrames().
+    return respaced_.Get(pin->volumes[size_t(ref.channel)], ref, t, pin);
 }
 
 DatasetInfo LazyProvider::Info(const std::string &file) {

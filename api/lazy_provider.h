@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "api/volume_ref.h"
 #include "io/frame_cache.h"
 #include "io/lazy_dataset.h"
 #include "render/scene_renderer.h"
@@ -37,7 +38,7 @@ class LazyProvider : public VolumeProvider {
     // Lets go of the frames handed out since the last call (call between movie frames).
     void ReleaseFrames() {
         pins_.clear();
-        respaced_.clear();
+        respaced_.Clear();
     }
     // The time points needed next, soonest first, for every file's read-ahead.
     void SetSchedule(const std::vector<int> &timePoints);
@@ -56,8 +57,7 @@ class LazyProvider : public VolumeProvider {
     std::vector<std::string> files_;
     std::map<std::string, Open_> open_;
     std::map<std::pair<std::string, int>, FramePtr> pins_;
-    // Copies of pinned volumes whose VolumeRef overrides the voxel size, by (file, channel, t).
-    std::map<std::tuple<std::string, int, int>, Volume> respaced_;
+    RespacedVolumes respaced_;  // VolumeRefs that override the voxel size
     std::map<std::string, Mesh> meshes_;
     double getSeconds_ = 0.0;
 };

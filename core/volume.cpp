@@ -75,6 +75,21 @@ void Volume::SetValue(int x, int y, int z, float value) {
     }
 }
 
+Volume SharedVoxels(const Volume &volume, std::shared_ptr<const void> owner) {
+    Volume v;
+    v.size = volume.size;
+    v.type = volume.type;
+    v.spacing = volume.spacing;
+    v.unit = volume.unit;
+    v.dataMin = volume.dataMin, v.dataMax = volume.dataMax;
+    v.headerMax = volume.headerMax;
+    v.rangeMin = volume.rangeMin, v.rangeMax = volume.rangeMax;
+    // Read, never written, through the view: the renderer only samples.
+    v.bytes = VoxelBuffer::Borrow(const_cast<std::byte *>(volume.bytes.data()), volume.bytes.size(),
+                                  std::move(owner));
+    return v;
+}
+
 Box Volume::WorldBounds() const {
     Box b;
     b.lo = glm::vec3(0.0f);

@@ -73,6 +73,11 @@ struct Volume {
     float rangeMin = 0.0f, rangeMax = 1.0f;
 };
 
+// A volume that shows `volume`'s voxels without copying them (VoxelBuffer::Borrow), with
+// every other member copied: for the same voxels under another voxel size. `owner` keeps
+// the voxels alive; null when the caller guarantees they outlive the view.
+Volume SharedVoxels(const Volume &volume, std::shared_ptr<const void> owner);
+
 // The spec's maximum value for 16-bit data: the header's stated maximum, or the data's
 // maximum where the data exceed it or no header value exists (spec section 7).
 float MaxValue(const Volume &volume);
