@@ -13,6 +13,7 @@
 #include "core/text.h"
 #include "io/czi.h"
 #include "io/lsm.h"
+#include "io/mrc.h"
 #include "io/nd2.h"
 #include "io/nrrd.h"
 #include "io/oib.h"
@@ -44,6 +45,7 @@ struct FormatReader {
 const FormatReader kReaders[] = {
     {"tiff", ReadTiffDataset}, {"nrrd", ReadNrrd}, {"czi", ReadCzi},
     {"nd2", ReadNd2},          {"oib", ReadOib},   {"oif", ReadOif},
+    {"mrc", ReadMrc},  // MRC2014 / CCP4 maps
 };
 
 struct Magic {
@@ -62,6 +64,7 @@ const Magic kMagics[] = {
     {"czi", 0, "ZISRAWFILE", 10},
     {"oib", 0, "\xD0\xCF\x11\xE0\xA1\xB1\x1A\xE1", 8},  // OLE2 compound file
     {"nd2", 0, "\xDA\xCE\xBE\x0A", 4},
+    {"mrc", 208, "MAP ", 4},  // MRC2014; older maps are known by their extension
 };
 
 // Lower-case extensions (longest first where one ends another).
@@ -69,12 +72,14 @@ const std::pair<const char *, const char *> kExtensions[] = {
     {".ome.tiff", "tiff"}, {".ome.tif", "tiff"}, {".tiff", "tiff"}, {".tif", "tiff"},
     {".btf", "tiff"},      {".lsm", "tiff"},     {".nrrd", "nrrd"}, {".nhdr", "nrrd"},
     {".czi", "czi"},       {".oib", "oib"},      {".oif", "oif"},   {".nd2", "nd2"},
+    {".mrcs", "mrc"},      {".mrc", "mrc"},      {".map", "mrc"},   {".rec", "mrc"},
+    {".st", "mrc"},
 };
 
 }  // namespace
 
 std::string DetectFormat(const std::string &path) {
-    char head[16] = {};
+    char head[212] = {};  // the farthest magic ends at byte 212 (MRC)
     size_t got = 0;
     {
         std::ifstream in(path, std::ios::binary);

@@ -31,6 +31,7 @@ PACKAGES=(
   libcpp-httplib-dev         # fluoray serve: the HTTP/1.1 server
   libjpeg-dev                # fluoray serve: JPEG preview frames
   chromium chromium-driver python3-selenium  # the viewer's headless-browser test
+  python3-mrcfile            # tests: independent MRC decoder the MRC reader is checked against
 )
 
 install_deps() {

@@ -8,6 +8,7 @@
 #include "io/czi.h"
 #include "io/io_test_util.h"
 #include "io/lsm.h"
+#include "io/mrc.h"
 #include "io/nd2.h"
 #include "io/nrrd.h"
 #include "io/oib.h"
@@ -38,6 +39,9 @@ const CorpusCase kCorpus[] = {
     {"oib_fat_past_end.bin", ReadOib, "FAT sector at offset"},
     {"ome_bad_xml.bin", ReadOmeTiff, "OME-XML does not parse"},
     {"lsm_bad_magic.bin", ReadLsm, "CZ_LSMINFO has bad magic"},
+    {"mrc_truncated.bin", ReadMrc, "truncated: 8x8x8 mode 2 data need 2048 bytes"},
+    {"mrc_complex_mode.bin", ReadMrc, "complex Fourier-space data"},
+    {"mrc_bad_axes.bin", ReadMrc, "is not a permutation of 1, 2, 3"},
 };
 
 class Corpus : public ::testing::TestWithParam<CorpusCase> {};
