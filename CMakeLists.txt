@@ -83,7 +83,7 @@ endfunction()
 
 fluoray_module(core DEPS glm::glm TBB::tbb)
 fluoray_module(io DEPS fluoray_core TIFF::TIFF PNG::PNG ZLIB::ZLIB OpenEXR::OpenEXR
-               nlohmann_json::nlohmann_json pugixml::pugixml PkgConfig::ZSTD BZip2::BZip2)
+               nlohmann_json::nlohmann_json pugixml::pugixml PkgConfig::ZSTD BZip2::BZip2 JPEG::JPEG)
 fluoray_module(imagespace DEPS fluoray_core)
 fluoray_module(raymarch DEPS fluoray_core embree hwy::hwy)
 # render/ drives raymarch/ and imagespace/ (which never see each other): a frame from a

@@ -233,7 +233,7 @@ Dataset ReadCzi(const std::string &path, const ReadOptions &options) {
     std::set<int32_t> scenes;
     for (const DirectoryEntry &e : entries) scenes.insert(e.Start('S'));
     if (scenes.empty()) throw FileError(path, "no image subblocks");
-    const int sceneIndex = options.scene;
+    const int sceneIndex = options.seriesIndex;
     if (sceneIndex < 0 || sceneIndex >= int(scenes.size()))
         throw FileError(path, "scene " + std::to_string(sceneIndex) + " requested, the file has " +
                                   std::to_string(scenes.size()));

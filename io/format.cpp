@@ -20,6 +20,7 @@
 #include "io/oif.h"
 #include "io/ome_tiff.h"
 #include "io/series.h"
+#include "io/slices.h"
 #include "io/tiff.h"
 
 namespace fluoray {
@@ -46,6 +47,8 @@ const FormatReader kReaders[] = {
     {"tiff", ReadTiffDataset}, {"nrrd", ReadNrrd}, {"czi", ReadCzi},
     {"nd2", ReadNd2},          {"oib", ReadOib},   {"oif", ReadOif},
     {"mrc", ReadMrc},  // MRC2014 / CCP4 maps
+    {"png", ReadPlaneImageFile},
+    {"jpeg", ReadPlaneImageFile},
 };
 
 struct Magic {
@@ -64,6 +67,8 @@ const Magic kMagics[] = {
     {"czi", 0, "ZISRAWFILE", 10},
     {"oib", 0, "\xD0\xCF\x11\xE0\xA1\xB1\x1A\xE1", 8},  // OLE2 compound file
     {"nd2", 0, "\xDA\xCE\xBE\x0A", 4},
+    {"png", 0, "\x89PNG\r\n\x1a\n", 8},
+    {"jpeg", 0, "\xFF\xD8\xFF", 3},
     {"mrc", 208, "MAP ", 4},  // MRC2014; older maps are known by their extension
 };
 
@@ -73,7 +78,7 @@ const std::pair<const char *, const char *> kExtensions[] = {
     {".btf", "tiff"},      {".lsm", "tiff"},     {".nrrd", "nrrd"}, {".nhdr", "nrrd"},
     {".czi", "czi"},       {".oib", "oib"},      {".oif", "oif"},   {".nd2", "nd2"},
     {".mrcs", "mrc"},      {".mrc", "mrc"},      {".map", "mrc"},   {".rec", "mrc"},
-    {".st", "mrc"},
+    {".st", "mrc"},        {".png", "png"},      {".jpg", "jpeg"},  {".jpeg", "jpeg"},
 };
 
 }  // namespace
@@ -118,6 +123,8 @@ void ApplySpacingDefaults(Dataset &ds) {
 
 namespace {
 Dataset ReadDatasetAsStored(const std::string &path, const ReadOptions &options) {
+    // A folder, a printf pattern or a .lst list of 2D slices (io/slices.h).
+    if (IsSliceStackPath(path)) return ReadSliceStack(path, options);
     {
         std::ifstream in(path, std::ios::binary);
         if (!in) throw FileError(path, "cannot open: " + std::string(std::strerror(errno)));

@@ -13,7 +13,13 @@ struct ReadOptions {
     bool series = true;  // treat a file of a time series (name_T001...) as the whole series
     // f32 data: map [rangeMin, rangeMax] to x in [0, 1]; when equal, the data's range.
     float rangeMin = 0.0f, rangeMax = 0.0f;
-    int scene = 0;  // multi-scene files (CZI): which scene to read
+    // Files that hold several images (LIF images, CZI scenes): which one to read, by
+    // 0-based index or, when seriesName is not empty, by name. Their readers list every
+    // series in info.extra ("series N": name and shape).
+    int seriesIndex = 0;
+    std::string seriesName;
+    // Voxel size for data that state none (slice stacks), per axis; 0 = not given.
+    glm::dvec3 spacing{0.0};
     // Axes the file does not calibrate take the spec's default spacing (1, 1, 3), as
     // FluoRender does (spec section 1, "Defaults"). Off: they stay as the reader left them.
     bool defaultSpacing = true;

@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/text.h"
 #include "io/series.h"
+#include "io/slices.h"
 #include "io/tiff.h"
 #include "io/tiff_frames.h"
 
@@ -205,6 +206,11 @@ class ResidentDataset : public LazyDataset {
 namespace {
 
 std::unique_ptr<LazyDataset> OpenAsStored(const std::string &path, const ReadOptions &options) {
+    if (IsSliceStackPath(path)) {
+        ReadOptions one = options;
+        one.series = false;
+        return std::make_unique<ResidentDataset>(ReadDataset(path, one), one);
+    }
     {
         std::FILE *f = std::fopen(path.c_str(), "rb");
         if (!f) throw FileError(path, "cannot open: " + std::string(std::strerror(errno)));

@@ -5,6 +5,7 @@
 
 #include <png.h>
 
+#include <bit>
 #include <cmath>
 #include <csetjmp>
 #include <cstdio>
@@ -93,6 +94,27 @@ bool ReadHeader(FILE *f, ReadState *s) {
     return true;
 }
 
+// For ReadPngPlane: grey stays grey (bit depths below 8 widened to 8), palette becomes
+// RGB, alpha is dropped, 16-bit samples are swapped to host order.
+bool ReadPlaneHeader(FILE *f, ReadState *s) {
+    if (setjmp(png_jmpbuf(s->png))) return false;
+    png_init_io(s->png, f);
+    png_set_user_limits(s->png, 1u << 20, 1u << 20);
+    png_set_chunk_malloc_max(s->png, 64u << 20);
+    png_read_info(s->png, s->info);
+    int colorType = 0, interlace = 0;
+    png_get_IHDR(s->png, s->info, &s->width, &s->height, &s->bits, &colorType, &interlace, nullptr,
+                 nullptr);
+    png_set_expand(s->png);  // palette → RGB, grey < 8 bits → 8
+    png_set_strip_alpha(s->png);
+    if (s->bits == 16 && std::endian::native == std::endian::little) png_set_swap(s->png);
+    if (interlace != PNG_INTERLACE_NONE) png_set_interlace_handling(s->png);
+    png_read_update_info(s->png, s->info);
+    s->bits = png_get_bit_depth(s->png, s->info);
+    s->channels = png_get_channels(s->png, s->info);
+    return true;
+}
+
 bool ReadRows(ReadState *s, std::vector<png_bytep> *rows) {
     if (setjmp(png_jmpbuf(s->png))) return false;
     png_read_image(s->png, rows->data());
@@ -128,6 +150,39 @@ void WritePng(const std::string &path, const std::string &name, const Image &ima
     file.f = nullptr;
     if (std::fclose(f) != 0)
         throw FileError(name, std::string("cannot write PNG: ") + std::strerror(errno));
+}
+
+PlaneImage ReadPngPlane(const std::string &path) {
+    FileCloser file{std::fopen(path.c_str(), "rb")};
+    if (!file.f) throw FileError(path, std::string("cannot open: ") + std::strerror(errno));
+    unsigned char sig[8] = {};
+    if (std::fread(sig, 1, 8, file.f) != 8 || png_sig_cmp(sig, 0, 8) != 0)
+        throw FileError(path, "not a PNG file");
+    PngContext ctx;
+    ReadState s;
+    s.png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &ctx, OnError, OnWarning);
+    if (!s.png) throw FileError(path, "cannot read PNG: out of memory");
+    s.info = png_create_info_struct(s.png);
+    struct Destroy {
+        ReadState *s;
+        ~Destroy() { png_destroy_read_struct(&s->png, &s->info, nullptr); }
+    } destroy{&s};
+    if (!s.info) throw FileError(path, "cannot read PNG: out of memory");
+    png_set_sig_bytes(s.png, 8);
+    if (!ReadPlaneHeader(file.f, &s))
+        throw FileError(path, std::string("cannot read PNG: ") + ctx.message);
+    CheckImageSize(path, int64_t(s.width), int64_t(s.height));
+    if ((s.channels != 1 && s.channels != 3) || (s.bits != 8 && s.bits != 16))
+        throw FileError(path, "cannot read PNG: unexpected layout after conversion");
+    PlaneImage out;
+    out.width = int(s.width), out.height = int(s.height), out.channels = s.channels;
+    out.type = s.bits == 16 ? SampleType::U16 : SampleType::U8;
+    const size_t rowBytes = size_t(s.width) * size_t(s.channels) * size_t(s.bits / 8);
+    out.samples.resize(rowBytes * s.height);
+    std::vector<png_bytep> rows(s.height);
+    for (size_t y = 0; y < s.height; ++y) rows[y] = &out.samples[y * rowBytes];
+    if (!ReadRows(&s, &rows)) throw FileError(path, std::string("cannot read PNG: ") + ctx.message);
+    return out;
 }
 
 Image ReadPng(const std::string &path) {

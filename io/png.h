@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/image.h"
+#include "io/plane_image.h"
 
 namespace fluoray {
 
@@ -14,5 +15,8 @@ void WritePng(const std::string &path, const std::string &name, const Image &ima
 // Any PNG (grey, palette, RGB, with or without alpha, 1–16 bits) as RGBA in [0, 1]: v/255
 // or v/65535; alpha 1 when absent; depth +infinity.
 Image ReadPng(const std::string &path);
+// Any PNG in its own samples, for data: grey (1–16 bits, below 8 widened to 8) as one
+// channel, RGB and palette as three; alpha dropped.
+PlaneImage ReadPngPlane(const std::string &path);
 
 }  // namespace fluoray

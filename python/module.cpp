@@ -307,7 +307,7 @@ PYBIND11_MODULE(_fluoray, m) {
         [](const std::string &path, bool series, int sceneIndex) {
             ReadOptions o;
             o.series = series;
-            o.scene = sceneIndex;
+            o.seriesIndex = sceneIndex;  // a CZI scene or LIF image (io/format.h)
             py::gil_scoped_release nogil;
             return std::make_shared<Dataset>(ReadDataset(path, o));
         },

@@ -18,6 +18,7 @@ PACKAGES=(
   libpng-dev zlib1g-dev      # PNG output; deflate for NRRD/ND2
   libzstd-dev                # zstd-compressed CZI subblocks
   libbz2-dev                 # bzip2-encoded NRRD
+  libjpeg62-turbo-dev        # JPEG slices and JPEG-compressed CZI subblocks
   nlohmann-json3-dev         # scene files, --json output
   libcli11-dev               # command-line parsing
   libhwy-dev                 # Highway: SIMD with run-time dispatch

@@ -13,6 +13,7 @@
 #include "io/nrrd.h"
 #include "io/oib.h"
 #include "io/ome_tiff.h"
+#include "io/slices.h"
 
 namespace fluoray {
 namespace {
@@ -42,6 +43,8 @@ const CorpusCase kCorpus[] = {
     {"mrc_truncated.bin", ReadMrc, "truncated: 8x8x8 mode 2 data need 2048 bytes"},
     {"mrc_complex_mode.bin", ReadMrc, "complex Fourier-space data"},
     {"mrc_bad_axes.bin", ReadMrc, "is not a permutation of 1, 2, 3"},
+    {"jpeg_truncated.bin", ReadPlaneImageFile, "corrupt JPEG data"},
+    {"png_bad_idat.bin", ReadPlaneImageFile, "cannot read PNG: IDAT"},
 };
 
 class Corpus : public ::testing::TestWithParam<CorpusCase> {};

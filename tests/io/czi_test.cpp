@@ -204,12 +204,12 @@ TEST(Czi, ScenesAndMosaic) {
     Dataset d0 = ReadCzi(dir / "s.czi");
     ExpectPlanes(d0, 1, 1, 0);
     ReadOptions o;
-    o.scene = 1;
+    o.seriesIndex = 1;
     ExpectPlanes(ReadCzi(dir / "s.czi", o), 1, 1, 1);
     bool found = false;
     for (auto &[k, val] : d0.info.extra) found |= k == "scenes" && val == "2";
     EXPECT_TRUE(found);
-    o.scene = 2;
+    o.seriesIndex = 2;
     EXPECT_TRUE(ThrowsWith([&] { ReadCzi(dir / "s.czi", o); }, "the file has 2"));
 
     // Two mosaic tiles side by side at X = 10 and 14: one 8x3 canvas.

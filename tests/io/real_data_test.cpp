@@ -156,7 +156,7 @@ TEST(RealDataMetadata, ConfocalFormats) {
     for (auto &[k, v] : czi.info.extra) twoScenes |= k == "scenes" && v == "2";
     EXPECT_TRUE(twoScenes);
     ReadOptions o;
-    o.scene = 1;
+    o.seriesIndex = 1;
     Dataset s1 = ReadDataset(dir + "/neubias_xyz__multiple_images.czi", o);
     EXPECT_EQ(s1.info.size, glm::ivec3(251, 251, 2));
     // OME-TIFF: channel 'Bright', values [3249..4168].
