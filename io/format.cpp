@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/text.h"
 #include "io/czi.h"
+#include "io/lif.h"
 #include "io/lsm.h"
 #include "io/mrc.h"
 #include "io/nd2.h"
@@ -48,6 +49,7 @@ const FormatReader kReaders[] = {
     {"nd2", ReadNd2},          {"oib", ReadOib},   {"oif", ReadOif},
     {"mrc", ReadMrc},  // MRC2014 / CCP4 maps
     {"png", ReadPlaneImageFile},
+    {"lif", ReadLif},
     {"jpeg", ReadPlaneImageFile},
 };
 
@@ -67,6 +69,7 @@ const Magic kMagics[] = {
     {"czi", 0, "ZISRAWFILE", 10},
     {"oib", 0, "\xD0\xCF\x11\xE0\xA1\xB1\x1A\xE1", 8},  // OLE2 compound file
     {"nd2", 0, "\xDA\xCE\xBE\x0A", 4},
+    {"lif", 0, "\x70\0\0\0", 4},  // Leica LIF: the header block's 0x70 (then 0x2A at byte 8)
     {"png", 0, "\x89PNG\r\n\x1a\n", 8},
     {"jpeg", 0, "\xFF\xD8\xFF", 3},
     {"mrc", 208, "MAP ", 4},  // MRC2014; older maps are known by their extension
@@ -79,6 +82,7 @@ const std::pair<const char *, const char *> kExtensions[] = {
     {".czi", "czi"},       {".oib", "oib"},      {".oif", "oif"},   {".nd2", "nd2"},
     {".mrcs", "mrc"},      {".mrc", "mrc"},      {".map", "mrc"},   {".rec", "mrc"},
     {".st", "mrc"},        {".png", "png"},      {".jpg", "jpeg"},  {".jpeg", "jpeg"},
+    {".lif", "lif"},
 };
 
 }  // namespace

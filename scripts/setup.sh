@@ -33,6 +33,7 @@ PACKAGES=(
   libjpeg-dev                # fluoray serve: JPEG preview frames
   chromium chromium-driver python3-selenium  # the viewer's headless-browser test
   python3-mrcfile            # tests: independent MRC decoder the MRC reader is checked against
+  python3-pil                # tests: independent JPEG decoding (numpy, above, decodes a LIF)
 )
 
 install_deps() {

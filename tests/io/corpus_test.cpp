@@ -7,6 +7,7 @@
 
 #include "io/czi.h"
 #include "io/io_test_util.h"
+#include "io/lif.h"
 #include "io/lsm.h"
 #include "io/mrc.h"
 #include "io/nd2.h"
@@ -45,6 +46,9 @@ const CorpusCase kCorpus[] = {
     {"mrc_bad_axes.bin", ReadMrc, "is not a permutation of 1, 2, 3"},
     {"jpeg_truncated.bin", ReadPlaneImageFile, "corrupt JPEG data"},
     {"png_bad_idat.bin", ReadPlaneImageFile, "cannot read PNG: IDAT"},
+    {"lif_block_past_end.bin", ReadLif, "truncated: memory block MemBlock_1"},
+    {"lif_bad_xml.bin", ReadLif, "XML header does not parse"},
+    {"lif_size_contradicts.bin", ReadLif, "address 16 bytes, the XML gives it 12"},
 };
 
 class Corpus : public ::testing::TestWithParam<CorpusCase> {};
