@@ -10,7 +10,7 @@
 
 namespace fluoray {
 
-void LazyProvider::Open(const std::vector<std::string> &files, const ReadOptions &options) {
+void LazyProvider::Open(const std::vector<std::string> &files) {
     std::vector<std::string> fresh;
     for (const std::string &f : files)
         if (!open_.count(f) && std::find(fresh.begin(), fresh.end(), f) == fresh.end())
@@ -19,7 +19,7 @@ void LazyProvider::Open(const std::vector<std::string> &files, const ReadOptions
     const uint64_t share = budget_ / (files_.size() + fresh.size());
     for (const std::string &f : fresh) {
         Open_ o;
-        o.dataset = LazyDataset::Open(f, options);
+        o.dataset = LazyDataset::Open(f, options_);
         LazyDataset *ds = o.dataset.get();
         o.cache = std::make_unique<FrameCache>(
             ds->Frames(), [ds](int t) { return ds->ReadFrame(t); }, share, ds->FrameBytes(),

@@ -21,11 +21,12 @@ namespace fluoray {
 
 class LazyProvider : public VolumeProvider {
   public:
-    LazyProvider(uint64_t budgetBytes, bool readAhead = true)
-        : budget_(budgetBytes), readAhead_(readAhead) {}
+    // `options` apply to every file opened (series, slice spacing, f32 range, ...).
+    LazyProvider(uint64_t budgetBytes, bool readAhead = true, const ReadOptions &options = {})
+        : budget_(budgetBytes), readAhead_(readAhead), options_(options) {}
 
     // Opens every file a movie will use (headers only); the budget is split among them.
-    void Open(const std::vector<std::string> &files, const ReadOptions &options = {});
+    void Open(const std::vector<std::string> &files);
     LazyDataset &Dataset(const std::string &file);
     FrameCache &Cache(const std::string &file);
     const std::vector<std::string> &Files() const { return files_; }
@@ -54,6 +55,7 @@ class LazyProvider : public VolumeProvider {
     };
     uint64_t budget_;
     bool readAhead_;
+    ReadOptions options_;
     std::vector<std::string> files_;
     std::map<std::string, Open_> open_;
     std::map<std::pair<std::string, int>, FramePtr> pins_;

@@ -5,6 +5,7 @@
 
 #include "api/dataset_json.h"
 #include "cli/command.h"
+#include "cli/read_flags.h"
 #include "io/format.h"
 
 namespace fluoray::cli {
@@ -40,14 +41,16 @@ void AddInfoCommand(CLI::App &app) {
     auto input = std::make_shared<std::string>();
     auto json = std::make_shared<bool>(false);
     auto noSeries = std::make_shared<bool>(false);
+    auto read = std::make_shared<ReadFlags>();
     CLI::App *cmd = app.add_subcommand("info",
                                        "Describe a data file: format, size, channels, "
                                        "time points, type, spacing, value ranges");
     cmd->add_option("FILE", *input, "Data file")->required();
     cmd->add_flag("--json", *json, "Print one JSON object");
     cmd->add_flag("--no-series", *noSeries, "Describe this file alone, not its time series");
-    cmd->callback([input, json, noSeries] {
-        ReadOptions ro;
+    AddReadFlags(cmd, *read);
+    cmd->callback([input, json, noSeries, read] {
+        ReadOptions ro = ReadOptionsFromFlags(*read);
         ro.series = !*noSeries;
         Dataset ds = ReadDataset(*input, ro);
         nlohmann::json j = DatasetInfoJson(ds);

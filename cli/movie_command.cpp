@@ -12,6 +12,7 @@
 #include "api/open_scene.h"
 #include "cli/command.h"
 #include "cli/progress.h"
+#include "cli/read_flags.h"
 #include "cli/render_flags.h"
 #include "core/error.h"
 #include "core/parallel.h"
@@ -118,8 +119,10 @@ void AddMovieCommand(CLI::App &app) {
                     "Stop after writing this many frames, as Ctrl-C would (then --resume)")
         ->check(CLI::Range(1, 1 << 30));
     AddRenderFlags(cmd, *opt, /*withOutput=*/false);
+    auto read = std::make_shared<ReadFlags>();
+    AddReadFlags(cmd, *read);
 
-    cmd->callback([opt, mo, input, cmd] {
+    cmd->callback([opt, mo, input, cmd, read] {
         SetThreadCount(opt->threads);
         MovieOutput output;
         output.path = opt->output;
@@ -134,7 +137,7 @@ void AddMovieCommand(CLI::App &app) {
         const RenderOptions options = RenderOptionsFromFlags(*opt);
         const uint64_t budget =
             mo->cacheMb >= 0.0 ? uint64_t(mo->cacheMb * 1048576.0) : DefaultCacheBytes();
-        LazyProvider provider(budget, !mo->noReadAhead);
+        LazyProvider provider(budget, !mo->noReadAhead, ReadOptionsFromFlags(*read));
 
         // The base scene, its key frames, and the plan (api/movie.h states it).
         std::vector<Keyframe> keys;

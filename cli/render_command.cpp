@@ -4,6 +4,7 @@
 
 #include "api/dataset_provider.h"
 #include "cli/command.h"
+#include "cli/read_flags.h"
 #include "cli/render_flags.h"
 
 namespace fluoray::cli {
@@ -16,9 +17,11 @@ void AddRenderCommand(CLI::App &app) {
         "Render a data file (all channels, FluoRender's defaults) or a scene file (.json)");
     cmd->add_option("FILE", *input, "Data file (TIFF, ImageJ hyperstack, ...) or scene .json")
         ->required();
+    auto read = std::make_shared<ReadFlags>();
     AddRenderFlags(cmd, *opt);
-    cmd->callback([opt, input, cmd] {
-        DatasetProvider provider;
+    AddReadFlags(cmd, *read);
+    cmd->callback([opt, input, cmd, read] {
+        DatasetProvider provider(ReadOptionsFromFlags(*read));
         Scene scene = SceneFromInput(*input, provider, *opt, *cmd, nullptr);
         for (const std::string &m : opt->meshes) scene.meshes.push_back(ParseMeshOption(m));
         RenderAndWrite(scene, provider, *opt);

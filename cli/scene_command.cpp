@@ -3,6 +3,7 @@
 
 #include "api/dataset_provider.h"
 #include "cli/command.h"
+#include "cli/read_flags.h"
 #include "cli/render_flags.h"
 #include "io/scene_file.h"
 #include "io/vrp.h"
@@ -17,14 +18,16 @@ void AddSceneCommand(CLI::App &app) {
         "Print the default scene for one or more data files as JSON (a starting point "
         "for `fluoray render scene.json`)");
     cmd->add_option("FILE", *inputs, "Data files, or one FluoRender project (.vrp)")->required();
+    auto read = std::make_shared<ReadFlags>();
     AddRenderFlags(cmd, *opt, /*withOutput=*/false);
-    cmd->callback([opt, inputs, cmd] {
+    AddReadFlags(cmd, *read);
+    cmd->callback([opt, inputs, cmd, read] {
         if (inputs->size() == 1 && IsProjectFile(inputs->front())) {
             // A FluoRender project: its equivalent scene.
             std::fputs(SceneToJson(ReadProject(inputs->front())).c_str(), stdout);
             return;
         }
-        DatasetProvider provider;
+        DatasetProvider provider(ReadOptionsFromFlags(*read));
         std::vector<DatasetInfo> infos;
         for (const std::string &f : *inputs) infos.push_back(provider.Info(f));
         Scene scene = SceneFromFlags(*inputs, infos, *opt);

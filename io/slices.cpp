@@ -286,7 +286,7 @@ Dataset ReadSliceFiles(const std::string &name, const std::vector<std::string> &
     for (int a = 0; a < 3; ++a)
         if (given[a]) s[a] = options.spacing[a];
     info.spacing = s;
-    info.unit = fi.unit;
+    info.unit = xy && !fi.unit.empty() ? fi.unit : "um";
     const bool xyKnown = xy || (given[0] && given[1]);
     info.spacingFromFile = xyKnown && given[2];
     info.extra.emplace_back("calibrated", std::string(xyKnown ? "xy" : "") + (given[2] ? "z" : ""));
