@@ -19,6 +19,7 @@
 #include "io/nrrd.h"
 #include "io/oib.h"
 #include "io/oif.h"
+#include "io/pvxml.h"
 #include "io/ome_tiff.h"
 #include "io/series.h"
 #include "io/slices.h"
@@ -50,6 +51,7 @@ const FormatReader kReaders[] = {
     {"mrc", ReadMrc},  // MRC2014 / CCP4 maps
     {"png", ReadPlaneImageFile},
     {"lif", ReadLif},
+    {"pvxml", ReadPvxml},
     {"jpeg", ReadPlaneImageFile},
 };
 
@@ -82,7 +84,7 @@ const std::pair<const char *, const char *> kExtensions[] = {
     {".czi", "czi"},       {".oib", "oib"},      {".oif", "oif"},   {".nd2", "nd2"},
     {".mrcs", "mrc"},      {".mrc", "mrc"},      {".map", "mrc"},   {".rec", "mrc"},
     {".st", "mrc"},        {".png", "png"},      {".jpg", "jpeg"},  {".jpeg", "jpeg"},
-    {".lif", "lif"},
+    {".lif", "lif"},       {".xml", "pvxml"},  // the one XML data format read
 };
 
 }  // namespace
@@ -100,6 +102,8 @@ std::string DetectFormat(const std::string &path) {
     for (const Magic &m : kMagics)
         if (got >= m.offset + m.size && std::memcmp(head + m.offset, m.bytes, m.size) == 0)
             return m.format;
+    // PrairieView's XML: its root element within the first bytes.
+    if (std::string(head, got).find("<PVScan") != std::string::npos) return "pvxml";
     std::string lower = Lower(path);
     for (const auto &[ext, format] : kExtensions) {
         size_t n = std::strlen(ext);

@@ -218,18 +218,24 @@ Dataset ReadSliceStack(const std::string &path, const ReadOptions &options) {
     return ReadSliceFiles(path, FindSlices(path), options);
 }
 
-Dataset ReadSliceFiles(const std::string &name, const std::vector<std::string> &files,
-                       const ReadOptions &options) {
-    if (files.empty()) throw FileError(name, "no slices");
-    if (files.size() > (size_t(1) << 20)) throw FileError(name, "more than 2^20 slices");
+Dataset ReadPlaneGrid(const std::string &name, const std::vector<std::string> &files, int planes,
+                      int channels, int frames, const ReadOptions &options, DatasetInfo *first) {
+    if (planes < 1 || channels < 1 || frames < 1 ||
+        uint64_t(planes) * uint64_t(channels) * uint64_t(frames) != files.size())
+        throw FileError(
+            name, "a grid of " + std::to_string(planes) + " planes, " + std::to_string(channels) +
+                      " channels and " + std::to_string(frames) +
+                      " time points needs as many files, not " + std::to_string(files.size()));
+    if (files.size() > (size_t(1) << 24)) throw FileError(name, "more than 2^24 plane files");
     ReadOptions one = options;
     one.series = false;
     one.defaultSpacing = false;
 
-    // Step 1: the first slice sets the plane; the stack's size is checked against what
-    // the slice files can hold before it is allocated.
-    Dataset first = ReadDataset(files[0], one);
-    const DatasetInfo &fi = first.info;
+    // Step 1: the first file sets the plane; the dataset's size is checked against what
+    // the files can hold before it is allocated.
+    Dataset head = ReadDataset(files[0], one);
+    *first = head.info;
+    const DatasetInfo &fi = *first;
     if (fi.size.z != 1 || fi.frames != 1)
         throw FileError(files[0], "a slice must be one 2D plane; this file holds " +
                                       std::to_string(fi.size.z) + " planes and " +
@@ -238,41 +244,55 @@ Dataset ReadSliceFiles(const std::string &name, const std::vector<std::string> &
     for (const std::string &f : files) {
         std::error_code ec;
         const uintmax_t n = fs::file_size(f, ec);
-        if (ec) throw FileError(f, "cannot read slice: " + ec.message());
+        if (ec) throw FileError(f, "cannot read plane: " + ec.message());
         fileBytes += uint64_t(n);
     }
     Dataset dataset;
     DatasetInfo &info = dataset.info;
     info.path = name;
-    info.format = "slices (" + fi.format + ")";
     info.bitsUsed = fi.bitsUsed;
-    info.channelInfo = fi.channelInfo;
+    const int perFile = fi.channels;
+    for (int c = 0; c < channels; ++c)
+        info.channelInfo.insert(info.channelInfo.end(), fi.channelInfo.begin(),
+                                fi.channelInfo.end());
     const SampleType storage = fi.type == VoxelType::U8    ? SampleType::U8
                                : fi.type == VoxelType::U16 ? SampleType::U16
                                                            : SampleType::F32;
-    if (files.size() > size_t(1) << 30) throw FileError(name, "too many slices");
-    AllocateDataset(name, {fi.size.x, fi.size.y, int(files.size())}, fi.channels, 1, storage,
+    AllocateDataset(name, {fi.size.x, fi.size.y, planes}, channels * perFile, frames, storage,
                     MaxInflatedBytes(fileBytes), &dataset);
 
-    // Step 2: every slice into its plane; each must match the first.
+    // Step 2: every file into its plane; each must match the first.
     const size_t planeBytes = size_t(fi.size.x) * size_t(fi.size.y) * VoxelBytes(fi.type);
-    for (size_t z = 0; z < files.size(); ++z) {
-        Dataset slice = z == 0 ? std::move(first) : ReadDataset(files[z], one);
-        const DatasetInfo &si = slice.info;
+    for (size_t i = 0; i < files.size(); ++i) {
+        Dataset plane = i == 0 ? std::move(head) : ReadDataset(files[i], one);
+        const DatasetInfo &si = plane.info;
         if (si.size != glm::ivec3(info.size.x, info.size.y, 1) || si.frames != 1 ||
-            si.channels != info.channels || si.type != info.type)
+            si.channels != perFile || si.type != info.type)
             throw FileError(
-                files[z], "slice " + std::to_string(z) + " is " + std::to_string(si.size.x) + "x" +
+                files[i], "plane " + std::to_string(i) + " is " + std::to_string(si.size.x) + "x" +
                               std::to_string(si.size.y) + "x" + std::to_string(si.size.z) + ", " +
                               std::to_string(si.channels) + " channel(s) " +
-                              VoxelTypeName(si.type) + "; the first slice is " +
+                              VoxelTypeName(si.type) + "; the first is " +
                               std::to_string(info.size.x) + "x" + std::to_string(info.size.y) +
-                              "x1, " + std::to_string(info.channels) + " channel(s) " +
+                              "x1, " + std::to_string(perFile) + " channel(s) " +
                               VoxelTypeName(info.type));
-        for (int c = 0; c < info.channels; ++c)
-            std::memcpy(dataset.At(c, 0).bytes.data() + z * planeBytes, slice.At(c, 0).bytes.data(),
-                        planeBytes);
+        const size_t z = i % size_t(planes), c = (i / size_t(planes)) % size_t(channels),
+                     t = i / (size_t(planes) * size_t(channels));
+        for (int k = 0; k < perFile; ++k)
+            std::memcpy(dataset.At(int(c) * perFile + k, int(t)).bytes.data() + z * planeBytes,
+                        plane.At(k, 0).bytes.data(), planeBytes);
     }
+    return dataset;
+}
+
+Dataset ReadSliceFiles(const std::string &name, const std::vector<std::string> &files,
+                       const ReadOptions &options) {
+    if (files.empty()) throw FileError(name, "no slices");
+    DatasetInfo fi;
+    Dataset dataset = ReadPlaneGrid(name, files, int(std::min<size_t>(files.size(), 1 << 24)), 1, 1,
+                                    options, &fi);
+    DatasetInfo &info = dataset.info;
+    info.format = "slices (" + fi.format + ")";
 
     // Step 3: spacing: the options', else the first slice's x/y calibration.
     bool xy = false;

@@ -37,6 +37,13 @@ Dataset ReadSliceStack(const std::string &path, const ReadOptions &options = {})
 Dataset ReadSliceFiles(const std::string &name, const std::vector<std::string> &files,
                        const ReadOptions &options = {});
 
+// A grid of 2D image files, files[(t · channels + c) · planes + z], as one dataset: each
+// file one plane of the first file's size and type; a file of k channels (RGB) gives k
+// dataset channels. Format, spacing and FinishDataset are left to the caller; *first
+// receives the first file's own description (its calibration, format).
+Dataset ReadPlaneGrid(const std::string &name, const std::vector<std::string> &files, int planes,
+                      int channels, int frames, const ReadOptions &options, DatasetInfo *first);
+
 // One PNG or JPEG image as a dataset of one plane.
 Dataset ReadPlaneImageFile(const std::string &path, const ReadOptions &options = {});
 

@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 SECONDS_PER_TARGET="${1:-60}"
 shift || true
 TARGETS=("$@")
-[ ${#TARGETS[@]} -eq 0 ] && TARGETS=(nrrd_fuzz czi_fuzz nd2_fuzz oib_fuzz ome_tiff_fuzz lsm_fuzz series_fuzz serve_request_fuzz mrc_fuzz plane_image_fuzz lif_fuzz)
+[ ${#TARGETS[@]} -eq 0 ] && TARGETS=(nrrd_fuzz czi_fuzz nd2_fuzz oib_fuzz ome_tiff_fuzz lsm_fuzz series_fuzz serve_request_fuzz mrc_fuzz plane_image_fuzz lif_fuzz pvxml_fuzz)
 
 SAN="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
@@ -29,6 +29,7 @@ seed_glob() {  # the shared files and corpus entries worth starting from, per ta
     lsm_fuzz) echo "tests/io/corpus/lsm_*" ;;
     serve_request_fuzz) echo "tests/fuzz/serve_corpus/*" ;;
     mrc_fuzz) echo "$DATA/*.map tests/io/corpus/mrc_*" ;;
+    pvxml_fuzz) echo "tests/io/corpus/pvxml_*" ;;
     lif_fuzz) echo "$DATA/*.lif tests/io/corpus/lif_*" ;;
     plane_image_fuzz) echo "tests/io/corpus/jpeg_* tests/io/corpus/png_*" ;;
     *) echo "" ;;

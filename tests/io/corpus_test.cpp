@@ -14,6 +14,7 @@
 #include "io/nrrd.h"
 #include "io/oib.h"
 #include "io/ome_tiff.h"
+#include "io/pvxml.h"
 #include "io/slices.h"
 
 namespace fluoray {
@@ -49,6 +50,8 @@ const CorpusCase kCorpus[] = {
     {"lif_block_past_end.bin", ReadLif, "truncated: memory block MemBlock_1"},
     {"lif_bad_xml.bin", ReadLif, "XML header does not parse"},
     {"lif_size_contradicts.bin", ReadLif, "address 16 bytes, the XML gives it 12"},
+    {"pvxml_bad_xml.bin", ReadPvxml, "XML does not parse"},
+    {"pvxml_missing_plane.bin", ReadPvxml, "pvxml_missing_plane.ome.tif (channel 1) is missing"},
 };
 
 class Corpus : public ::testing::TestWithParam<CorpusCase> {};

@@ -215,7 +215,7 @@ TEST(Slices, BadSlices) {
     WriteJpegSlice(dir / "mixed/a1.jpg", 0);
     WriteJpegSlice(dir / "mixed/a2.jpg", 1, kW + 3);
     EXPECT_TRUE(
-        ThrowsWith([&] { ReadDataset(dir / "mixed"); }, dir / "mixed/a2.jpg: slice 1 is 8x4"));
+        ThrowsWith([&] { ReadDataset(dir / "mixed"); }, dir / "mixed/a2.jpg: plane 1 is 8x4"));
     // A multi-page TIFF is not a slice.
     std::filesystem::create_directory(dir / "pages");
     test::PageSpec p;
