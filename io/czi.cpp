@@ -229,15 +229,78 @@ Dataset ReadCzi(const std::string &path, const ReadOptions &options) {
         }
     }
 
-    // Step 3: the layer-0 subblocks of the chosen scene.
+    // Step 3: metadata (scaling, bits, channels, scene names); a missing segment is not an
+    // error but XML that does not parse is.
+    pugi::xml_document doc;
+    pugi::xml_node meta;
+    if (metadataPos > 0) {
+        uint64_t m = uint64_t(metadataPos);
+        if (SegmentId(v, m) != "ZISRAWMETADATA")
+            throw FileError(path, "no ZISRAWMETADATA segment at offset " + std::to_string(m));
+        int32_t xmlSize = v.I32(m + kSegmentHeader, "metadata segment");
+        if (xmlSize < 0) throw FileError(path, "negative metadata size");
+        const uint8_t *xml = v.Bytes(m + kSegmentHeader + 256, uint64_t(xmlSize), "metadata XML");
+        pugi::xml_parse_result r = doc.load_buffer(xml, size_t(xmlSize));
+        if (!r)
+            throw FileError(path, std::string("metadata XML does not parse: ") + r.description() +
+                                      " at offset " + std::to_string(r.offset));
+        meta = doc.child("ImageDocument").child("Metadata");
+    }
+
+    // Step 4: the scenes (each a series, named by the metadata's Scene Name when it has
+    // one) and the layer-0 subblocks of the chosen one.
     std::set<int32_t> scenes;
     for (const DirectoryEntry &e : entries) scenes.insert(e.Start('S'));
     if (scenes.empty()) throw FileError(path, "no image subblocks");
-    const int sceneIndex = options.seriesIndex;
+    std::vector<std::string> sceneNames;
+    for (int32_t sc : scenes) {
+        std::string name;
+        for (pugi::xml_node n : meta.child("Information")
+                                    .child("Image")
+                                    .child("Dimensions")
+                                    .child("S")
+                                    .child("Scenes")
+                                    .children("Scene"))
+            if (n.attribute("Index").as_int(-1) == sc) name = n.attribute("Name").as_string();
+        sceneNames.push_back(name.empty() ? "scene " + std::to_string(sc) : name);
+    }
+    int sceneIndex = options.seriesIndex;
+    if (!options.seriesName.empty()) {
+        auto it = std::find(sceneNames.begin(), sceneNames.end(), options.seriesName);
+        if (it == sceneNames.end())
+            throw FileError(path, "no scene named \"" + options.seriesName + "\" (" +
+                                      std::to_string(scenes.size()) +
+                                      " scenes; fluoray info lists them)");
+        sceneIndex = int(it - sceneNames.begin());
+    }
     if (sceneIndex < 0 || sceneIndex >= int(scenes.size()))
         throw FileError(path, "scene " + std::to_string(sceneIndex) + " requested, the file has " +
                                   std::to_string(scenes.size()));
     const int32_t sceneStart = *std::next(scenes.begin(), sceneIndex);
+    // What `info` lists per scene: the canvas and Z, C, T, M counts of its level-0 subblocks.
+    auto sceneShape = [&](int32_t sc) {
+        int64_t a[2] = {std::numeric_limits<int64_t>::max(), std::numeric_limits<int64_t>::max()};
+        int64_t b[2] = {std::numeric_limits<int64_t>::min(), std::numeric_limits<int64_t>::min()};
+        std::set<int32_t> z, c, t, m;
+        for (const DirectoryEntry &e : entries) {
+            const DimensionEntry *x = e.Dim('X'), *y = e.Dim('Y');
+            if (!x || !y || e.Start('S') != sc || e.pyramidType != 0 || x->size != x->storedSize ||
+                y->size != y->storedSize)
+                continue;
+            a[0] = std::min<int64_t>(a[0], x->start),
+            b[0] = std::max(b[0], int64_t(x->start) + x->size);
+            a[1] = std::min<int64_t>(a[1], y->start),
+            b[1] = std::max(b[1], int64_t(y->start) + y->size);
+            z.insert(e.Start('Z')), c.insert(e.Start('C')), t.insert(e.Start('T'));
+            m.insert(e.Start('M'));
+        }
+        if (z.empty()) return std::string("no full-resolution subblocks");
+        std::string shape = std::to_string(b[0] - a[0]) + "x" + std::to_string(b[1] - a[1]) + "x" +
+                            std::to_string(z.size()) + ", " + std::to_string(c.size()) + "c, " +
+                            std::to_string(t.size()) + "t";
+        if (m.size() > 1) shape += ", " + std::to_string(m.size()) + " tiles";
+        return shape;
+    };
     std::vector<const DirectoryEntry *> chosen;
     for (const DirectoryEntry &e : entries) {
         const DimensionEntry *x = e.Dim('X'), *y = e.Dim('Y');
@@ -251,7 +314,7 @@ Dataset ReadCzi(const std::string &path, const ReadOptions &options) {
     }
     if (chosen.empty()) throw FileError(path, "no full-resolution subblocks in the scene");
 
-    // Step 4: the extent of the canvas and of Z, C, T over the chosen subblocks.
+    // Step 5: the extent of the canvas and of Z, C, T over the chosen subblocks.
     const PixelFormat pf = PixelFormatOf(path, chosen[0]->pixelType);
     int64_t lo[5], hi[5];  // X, Y, Z, C, T
     std::fill(lo, lo + 5, std::numeric_limits<int64_t>::max());
@@ -275,27 +338,11 @@ Dataset ReadCzi(const std::string &path, const ReadOptions &options) {
                             "bad extent " + std::to_string(extent[k]) + " along " + "XYZCT"[k]);
     }
 
-    // Step 5: metadata (scaling, bits, channels); a missing segment is not an error but XML
-    // that does not parse is.
+    // Step 6: scaling, bits and channels from the metadata.
     Dataset dataset;
     DatasetInfo &info = dataset.info;
     info.path = path;
     info.format = "czi";
-    pugi::xml_document doc;
-    pugi::xml_node meta;
-    if (metadataPos > 0) {
-        uint64_t m = uint64_t(metadataPos);
-        if (SegmentId(v, m) != "ZISRAWMETADATA")
-            throw FileError(path, "no ZISRAWMETADATA segment at offset " + std::to_string(m));
-        int32_t xmlSize = v.I32(m + kSegmentHeader, "metadata segment");
-        if (xmlSize < 0) throw FileError(path, "negative metadata size");
-        const uint8_t *xml = v.Bytes(m + kSegmentHeader + 256, uint64_t(xmlSize), "metadata XML");
-        pugi::xml_parse_result r = doc.load_buffer(xml, size_t(xmlSize));
-        if (!r)
-            throw FileError(path, std::string("metadata XML does not parse: ") + r.description() +
-                                      " at offset " + std::to_string(r.offset));
-        meta = doc.child("ImageDocument").child("Metadata");
-    }
     const int channelsPerSubblock = pf.samples;
     const int channels = int(extent[3]) * channelsPerSubblock;
     if (meta) {
@@ -340,7 +387,7 @@ Dataset ReadCzi(const std::string &path, const ReadOptions &options) {
         }
     }
 
-    // Step 6: allocate (bounded by what the file can hold) and decode every subblock.
+    // Step 7: allocate (bounded by what the file can hold) and decode every subblock.
     const glm::ivec3 size{int(extent[0]), int(extent[1]), int(extent[2])};
     uint64_t bound = compressions.size() == 1 && *compressions.begin() == 0
                          ? v.Size()
@@ -415,7 +462,7 @@ Dataset ReadCzi(const std::string &path, const ReadOptions &options) {
         }
     }
 
-    // Step 7: what `info` shows.
+    // Step 8: what `info` shows.
     info.extra.emplace_back("czi version", std::to_string(major) + "." + std::to_string(minor));
     info.extra.emplace_back("pixel type", pf.name);
     std::string comp;
@@ -424,6 +471,13 @@ Dataset ReadCzi(const std::string &path, const ReadOptions &options) {
     info.extra.emplace_back("compression", comp);
     info.extra.emplace_back("scenes", std::to_string(scenes.size()));
     info.extra.emplace_back("scene", std::to_string(sceneIndex));
+    info.extra.emplace_back("series", std::to_string(scenes.size()));
+    int k = 0;
+    for (int32_t sc : scenes) {
+        info.extra.emplace_back("series " + std::to_string(k),
+                                sceneNames[size_t(k)] + ": " + sceneShape(sc));
+        ++k;
+    }
     info.extra.emplace_back("subblocks", std::to_string(chosen.size()));
     FinishDataset(&dataset, options, !direct);
     return dataset;

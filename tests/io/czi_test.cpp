@@ -6,6 +6,8 @@
 #include <zstd.h>
 #include <cstring>
 
+#include <map>
+
 #include <gtest/gtest.h>
 
 #include "io/io_test_util.h"
@@ -20,6 +22,7 @@ using testing::ThrowsWith;
 struct Dim {
     char name;
     int start, size;
+    int stored = -1;  // stored size; -1: size (a pyramid level stores fewer pixels)
 };
 
 Bytes Segment(const std::string &id, const Bytes &data) {
@@ -46,7 +49,7 @@ Bytes Entry(int pixelType, uint64_t filePos, int compression, const std::vector<
         PutLe(&b, uint32_t(d.start), 4);
         PutLe(&b, d.size, 4);
         PutLe(&b, 0, 4);  // start coordinate (float)
-        PutLe(&b, d.size, 4);
+        PutLe(&b, d.stored >= 0 ? d.stored : d.size, 4);
     }
     return b;
 }
@@ -220,6 +223,38 @@ TEST(Czi, ScenesAndMosaic) {
     ASSERT_EQ(m.info.size, glm::ivec3(8, 3, 1));
     EXPECT_EQ(m.At(0, 0).Value(1, 2, 0), float(10 * 2 + 1));
     EXPECT_EQ(m.At(0, 0).Value(5, 2, 0), float(100 + 10 * 2 + 1));
+}
+
+// Scenes are series: listed with their shapes, named by the metadata, picked by name; a
+// pyramid subblock (a reduced level over both tiles) is not part of the level-0 canvas.
+TEST(Czi, ScenesAsNamedSeriesAndPyramidLevelZero) {
+    testing::TempDir dir;
+    std::vector<Block> blocks;
+    for (int s = 0; s < 2; ++s)
+        blocks.push_back({{{'X', 0, 4}, {'Y', 0, 3}, {'S', s, 1}}, Plane16(0, 0, s)});
+    blocks.push_back({{{'X', 10, 4}, {'Y', 0, 3}, {'S', 2, 1}, {'M', 0, 1}}, Plane16(0, 0, 2)});
+    blocks.push_back({{{'X', 14, 4}, {'Y', 0, 3}, {'S', 2, 1}, {'M', 1, 1}}, Plane16(0, 1, 2)});
+    blocks.push_back({{{'X', 10, 8, 4}, {'Y', 0, 6, 3}, {'S', 2, 1}}, Plane16(0, 9, 2)});
+    const std::string xml =
+        "<ImageDocument><Metadata><Information><Image><Dimensions><S><Scenes>"
+        "<Scene Index=\"0\" Name=\"Well A1\"/><Scene Index=\"2\" Name=\"Tiles\"/>"
+        "</Scenes></S></Dimensions></Image></Information></Metadata></ImageDocument>";
+    testing::WriteFile(dir / "s.czi", MakeCzi(blocks, xml));
+    ReadOptions o;
+    o.seriesName = "Tiles";
+    Dataset d = ReadCzi(dir / "s.czi", o);
+    ASSERT_EQ(d.info.size, glm::ivec3(8, 3, 1));
+    EXPECT_EQ(d.At(0, 0).Value(1, 2, 0), float(10 * 2 + 1 + 14));
+    EXPECT_EQ(d.At(0, 0).Value(5, 2, 0), float(100 + 10 * 2 + 1 + 14));
+    std::map<std::string, std::string> extra(d.info.extra.begin(), d.info.extra.end());
+    EXPECT_EQ(extra["series"], "3");
+    EXPECT_EQ(extra["series 0"], "Well A1: 4x3x1, 1c, 1t");
+    EXPECT_EQ(extra["series 1"], "scene 1: 4x3x1, 1c, 1t");
+    EXPECT_EQ(extra["series 2"], "Tiles: 8x3x1, 1c, 1t, 2 tiles");
+    o.seriesName = "Well A1";
+    ExpectPlanes(ReadCzi(dir / "s.czi", o), 1, 1, 0);
+    o.seriesName = "B2";
+    EXPECT_TRUE(ThrowsWith([&] { ReadCzi(dir / "s.czi", o); }, "no scene named \"B2\""));
 }
 
 TEST(Czi, BadInputSaysWhy) {
