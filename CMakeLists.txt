@@ -64,6 +64,7 @@ pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 # library; its pkg-config flags must be used, they change the header's classes).
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(JPEG REQUIRED)
+pkg_check_modules(JXR REQUIRED IMPORTED_TARGET libjxr)
 
 # One library per folder. Sources are globbed so that adding a file to a module needs
 # no edit here; each module lists its dependencies once.
@@ -84,6 +85,9 @@ endfunction()
 fluoray_module(core DEPS glm::glm TBB::tbb)
 fluoray_module(io DEPS fluoray_core TIFF::TIFF PNG::PNG ZLIB::ZLIB OpenEXR::OpenEXR
                nlohmann_json::nlohmann_json pugixml::pugixml PkgConfig::ZSTD BZip2::BZip2 JPEG::JPEG)
+# jxrlib (JPEG XR subblocks of CZI) privately: its compile definitions (-D__ANSI__) and
+# its min/max macros stay out of the modules that include io/ headers.
+target_link_libraries(fluoray_io PRIVATE PkgConfig::JXR)
 fluoray_module(imagespace DEPS fluoray_core)
 fluoray_module(raymarch DEPS fluoray_core embree hwy::hwy)
 # render/ drives raymarch/ and imagespace/ (which never see each other): a frame from a
@@ -122,7 +126,7 @@ if(FLUORAY_BUILD_TESTS)
   # One test program per module, linked to that module alone, so a module's tests build
   # and run on their own; the CLI tests also run the fluoray executable.
   set(test_libs_core fluoray_core)
-  set(test_libs_io fluoray_io)
+  set(test_libs_io fluoray_io PkgConfig::JXR)  # the CZI test encodes JPEG XR
   set(test_libs_imagespace fluoray_imagespace)
   set(test_libs_raymarch fluoray_raymarch)
   set(test_libs_render fluoray_render fluoray_io)

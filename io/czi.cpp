@@ -13,6 +13,8 @@
 #include "core/text.h"
 #include "io/decompress.h"
 #include "io/file_bytes.h"
+#include "io/jpeg.h"
+#include "io/jxr.h"
 #include "io/samples.h"
 #include "io/span_reader.h"
 
@@ -134,8 +136,9 @@ const char *CompressionName(int32_t c) {
 
 // Decodes one subblock's pixels into `out` (storedX·storedY·bytesPerPixel bytes).
 void DecodeSubblock(const std::string &path, const DirectoryEntry &e, const uint8_t *data,
-                    uint64_t dataSize, size_t sampleBytes, std::vector<uint8_t> *out) {
+                    uint64_t dataSize, SampleType type, int samples, std::vector<uint8_t> *out) {
     const size_t want = out->size();
+    const size_t sampleBytes = SampleBytes(type);
     // Some writers store raw pixels under a compressed label; the size gives them away.
     if (e.compression == 0 || ((e.compression == 5 || e.compression == 6) && dataSize == want)) {
         if (dataSize < want)
@@ -174,6 +177,30 @@ void DecodeSubblock(const std::string &path, const DirectoryEntry &e, const uint
                 (*out)[2 * i + 1] = packed[n + i];
             }
         }
+        return;
+    }
+    if (e.compression == 1 || e.compression == 4) {
+        // An image codec: the decoded image must be the subblock's stored size and pixel
+        // type, colour in the file's B, G, R order.
+        const int w = e.Dim('X')->storedSize, h = e.Dim('Y')->storedSize;
+        const std::string what = "subblock at offset " + std::to_string(e.filePosition);
+        const PlaneImage img =
+            e.compression == 1
+                ? DecodeJpeg(path + ": " + what, data, size_t(dataSize), uint64_t(w) * uint64_t(h))
+                : DecodeJxr(path + ": " + what, data, size_t(dataSize), uint64_t(w) * uint64_t(h));
+        if (img.width != w || img.height != h || img.channels != samples || img.type != type)
+            throw FileError(path, what + ": its " + CompressionName(e.compression) + " image is " +
+                                      std::to_string(img.width) + "x" + std::to_string(img.height) +
+                                      " with " + std::to_string(img.channels) + " " +
+                                      SampleTypeName(img.type) + " sample(s), the subblock " +
+                                      std::to_string(w) + "x" + std::to_string(h) + " with " +
+                                      std::to_string(samples) + " " + SampleTypeName(type));
+        if (img.samples.size() != want) throw FileError(path, what + ": decoded size differs");
+        std::memcpy(out->data(), img.samples.data(), want);
+        if (samples == 3)  // R, G, B → the file's B, G, R
+            for (size_t i = 0; i < want; i += 3 * sampleBytes)
+                for (size_t k = 0; k < sampleBytes; ++k)
+                    std::swap((*out)[i + k], (*out)[i + 2 * sampleBytes + k]);
         return;
     }
     throw FileError(path, std::string(CompressionName(e.compression)) + " compression (" +
@@ -446,7 +473,7 @@ Dataset ReadCzi(const std::string &path, const ReadOptions &options) {
         const uint8_t *data = v.Bytes(dataPos, uint64_t(dataSize), "subblock data");
         const DimensionEntry *x = e->Dim('X'), *y = e->Dim('Y');
         pixels.resize(size_t(x->storedSize) * size_t(y->storedSize) * pixelBytes);
-        DecodeSubblock(path, *e, data, uint64_t(dataSize), sb, &pixels);
+        DecodeSubblock(path, *e, data, uint64_t(dataSize), pf.type, pf.samples, &pixels);
         int z = int(e->Start('Z') - lo[2]), c = int(e->Start('C') - lo[3]),
             t = int(e->Start('T') - lo[4]);
         int x0 = int(x->start - lo[0]), y0 = int(y->start - lo[1]);

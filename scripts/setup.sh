@@ -19,6 +19,7 @@ PACKAGES=(
   libzstd-dev                # zstd-compressed CZI subblocks
   libbz2-dev                 # bzip2-encoded NRRD
   libjpeg62-turbo-dev        # JPEG slices and JPEG-compressed CZI subblocks
+  libjxr-dev                 # JPEG XR-compressed CZI subblocks (Zeiss's usual compression)
   nlohmann-json3-dev         # scene files, --json output
   libcli11-dev               # command-line parsing
   libhwy-dev                 # Highway: SIMD with run-time dispatch

@@ -8,9 +8,21 @@
 
 #include <map>
 
+#include <cstdio>
+#include <cstdlib>
+
+// jpeglib.h needs size_t and FILE declared first.
+#include <jpeglib.h>
+
 #include <gtest/gtest.h>
 
 #include "io/io_test_util.h"
+#include "io/python_decoder.h"
+
+// jxrlib's header defines min and max as macros: after the standard headers, then dropped.
+#include <JXRGlue.h>
+#undef min
+#undef max
 
 namespace fluoray {
 namespace {
@@ -266,10 +278,12 @@ TEST(Czi, BadInputSaysWhy) {
     Bytes trunc(good.begin(), good.begin() + long(good.size() - 40));
     testing::WriteFile(dir / "trunc.czi", trunc);
     EXPECT_TRUE(ThrowsWith([&] { ReadCzi(dir / "trunc.czi"); }, "truncated"));
+    std::vector<Block> lzw = {{{{'X', 0, 4}, {'Y', 0, 3}}, Bytes(10, 0), 2}};
+    testing::WriteFile(dir / "lzw.czi", MakeCzi(lzw, ""));
+    EXPECT_TRUE(ThrowsWith([&] { ReadCzi(dir / "lzw.czi"); }, "LZW compression (2) not supported"));
     std::vector<Block> jxr = {{{{'X', 0, 4}, {'Y', 0, 3}}, Bytes(10, 0), 4}};
     testing::WriteFile(dir / "jxr.czi", MakeCzi(jxr, ""));
-    EXPECT_TRUE(
-        ThrowsWith([&] { ReadCzi(dir / "jxr.czi"); }, "JPEG-XR compression (4) not supported"));
+    EXPECT_TRUE(ThrowsWith([&] { ReadCzi(dir / "jxr.czi"); }, "not JPEG XR data"));
     testing::WriteFile(dir / "xml.czi", MakeCzi(one, "<ImageDocument><Metadata>"));
     EXPECT_TRUE(ThrowsWith([&] { ReadCzi(dir / "xml.czi"); }, "metadata XML does not parse"));
     std::vector<Block> shortData = {{{{'X', 0, 4}, {'Y', 0, 3}}, Bytes(5, 0)}};
@@ -278,6 +292,136 @@ TEST(Czi, BadInputSaysWhy) {
     std::vector<Block> huge = {{{{'X', 0, 1 << 29}, {'Y', 0, 1 << 29}}, Bytes(5, 0)}};
     testing::WriteFile(dir / "huge.czi", MakeCzi(huge, ""));
     EXPECT_TRUE(ThrowsWith([&] { ReadCzi(dir / "huge.czi"); }, "more than the file holds"));
+}
+
+}  // namespace
+}  // namespace fluoray
+
+namespace fluoray {
+namespace {
+
+// A JPEG XR codestream of `pixels` (w x h, `format`), lossless (quantisation 1), written
+// by jxrlib's encoder to a file and read back.
+Bytes EncodeJxr(const std::string &path, const Bytes &pixels, int w, int h,
+                const PKPixelFormatGUID &format, int bytesPerPixel) {
+    WMPStream *stream = nullptr;
+    PKImageEncode *enc = nullptr;
+    if (CreateWS_File(&stream, path.c_str(), "wb") < 0 || PKImageEncode_Create_WMP(&enc) < 0)
+        return {};
+    CWMIStrCodecParam p{};
+    p.uiDefaultQPIndex = 1;  // lossless
+    p.cfColorFormat = bytesPerPixel >= 3 ? YUV_444 : Y_ONLY;
+    p.bdBitDepth = BD_LONG;
+    p.olOverlap = OL_ONE;
+    p.bfBitstreamFormat = SPATIAL;
+    p.sbSubband = SB_ALL;
+    enc->Initialize(enc, stream, &p, sizeof p);
+    enc->SetPixelFormat(enc, format);
+    enc->SetSize(enc, w, h);
+    enc->SetResolution(enc, 96, 96);
+    enc->WritePixels(enc, U32(h), const_cast<uint8_t *>(pixels.data()), U32(w * bytesPerPixel));
+    enc->Release(&enc);  // writes the index table and closes the file
+    return testing::ReadAll(path);
+}
+
+// Subblocks in JPEG XR, encoded by jxrlib: lossless, so the values written come back.
+TEST(Czi, JpegXrSubblocksFromJxrlibsEncoder) {
+    testing::TempDir dir;
+    // Gray16: two z planes of 37 x 21 (not a multiple of the 16-pixel macroblock).
+    const int w = 37, h = 21;
+    std::vector<Block> blocks;
+    for (int z = 0; z < 2; ++z) {
+        Bytes px;
+        for (int i = 0; i < w * h; ++i) PutLe(&px, uint32_t(i * 61 + 1000 * z + 3) & 0xFFFF, 2);
+        blocks.push_back({{{'X', 0, w}, {'Y', 0, h}, {'Z', z, 1}},
+                          EncodeJxr(dir / "g.jxr", px, w, h, GUID_PKPixelFormat16bppGray, 2),
+                          4});
+    }
+    testing::WriteFile(dir / "g16.czi", MakeCzi(blocks, "", /*Gray16*/ 1));
+    Dataset d = ReadCzi(dir / "g16.czi");
+    ASSERT_EQ(d.info.size, glm::ivec3(w, h, 2));
+    for (int z = 0; z < 2; ++z)
+        for (int i = 0; i < w * h; ++i)
+            ASSERT_EQ(d.At(0, 0).Value(i % w, i / w, z),
+                      float(uint32_t(i * 61 + 1000 * z + 3) & 0xFFFF));
+    // Gray8 and Bgr24 (stored B, G, R; channels come out R, G, B).
+    Bytes g8, bgr;
+    for (int i = 0; i < w * h; ++i) {
+        g8.push_back(uint8_t(i * 7));
+        bgr.insert(bgr.end(), {uint8_t(i), uint8_t(2 * i + 1), uint8_t(255 - i % 256)});
+    }
+    std::vector<Block> b8 = {{{{'X', 0, w}, {'Y', 0, h}},
+                              EncodeJxr(dir / "g8.jxr", g8, w, h, GUID_PKPixelFormat8bppGray, 1),
+                              4}};
+    testing::WriteFile(dir / "g8.czi", MakeCzi(b8, "", /*Gray8*/ 0));
+    Dataset e = ReadCzi(dir / "g8.czi");
+    for (int i = 0; i < w * h; ++i)
+        ASSERT_EQ(e.At(0, 0).Value(i % w, i / w, 0), float(uint8_t(i * 7)));
+    std::vector<Block> b24 = {{{{'X', 0, w}, {'Y', 0, h}},
+                               EncodeJxr(dir / "bgr.jxr", bgr, w, h, GUID_PKPixelFormat24bppBGR, 3),
+                               4}};
+    testing::WriteFile(dir / "bgr.czi", MakeCzi(b24, "", /*Bgr24*/ 3));
+    Dataset c = ReadCzi(dir / "bgr.czi");
+    ASSERT_EQ(c.info.channels, 3);
+    for (int i = 0; i < w * h; ++i) {
+        ASSERT_EQ(c.At(0, 0).Value(i % w, i / w, 0), float(uint8_t(255 - i % 256))) << i;  // R
+        ASSERT_EQ(c.At(1, 0).Value(i % w, i / w, 0), float(uint8_t(2 * i + 1))) << i;      // G
+        ASSERT_EQ(c.At(2, 0).Value(i % w, i / w, 0), float(uint8_t(i))) << i;              // B
+    }
+    // A JPEG XR image of another size than its subblock says.
+    std::vector<Block> wrong = {{{{'X', 0, w + 1}, {'Y', 0, h}}, b8[0].data, 4}};
+    testing::WriteFile(dir / "wrong.czi", MakeCzi(wrong, "", 0));
+    EXPECT_TRUE(ThrowsWith([&] { ReadCzi(dir / "wrong.czi"); }, "JPEG-XR image is 37x21"));
+}
+
+// Subblocks in JPEG (lossy): the reader's voxels equal Pillow's decoding of the same
+// JPEG bytes, run at test time.
+TEST(Czi, JpegSubblocksMatchPillow) {
+    testing::TempDir dir;
+    const int w = 20, h = 12;
+    jpeg_compress_struct cinfo{};
+    jpeg_error_mgr err{};
+    cinfo.err = jpeg_std_error(&err);
+    jpeg_create_compress(&cinfo);
+    unsigned char *mem = nullptr;
+    unsigned long memSize = 0;
+    jpeg_mem_dest(&cinfo, &mem, &memSize);
+    cinfo.image_width = w, cinfo.image_height = h, cinfo.input_components = 3;
+    cinfo.in_color_space = JCS_RGB;
+    jpeg_set_defaults(&cinfo);
+    jpeg_set_quality(&cinfo, 85, TRUE);
+    jpeg_start_compress(&cinfo, TRUE);
+    for (int y = 0; y < h; ++y) {
+        std::vector<JSAMPLE> row;
+        for (int x = 0; x < w; ++x)
+            row.insert(row.end(), {JSAMPLE(10 * x), JSAMPLE(20 * y), JSAMPLE(128)});
+        JSAMPROW r = row.data();
+        jpeg_write_scanlines(&cinfo, &r, 1);
+    }
+    jpeg_finish_compress(&cinfo);
+    const Bytes jpeg(mem, mem + memSize);
+    jpeg_destroy_compress(&cinfo);
+    std::free(mem);
+    testing::WriteFile(dir / "sub.jpg", jpeg);
+    std::vector<Block> blocks = {{{{'X', 0, w}, {'Y', 0, h}}, jpeg, 1}};
+    testing::WriteFile(dir / "j.czi", MakeCzi(blocks, "", /*Bgr24*/ 3));
+    Dataset d = ReadCzi(dir / "j.czi");
+    ASSERT_EQ(d.info.channels, 3);
+    EXPECT_NEAR(d.At(0, 0).Value(5, 3, 0), 50, 12);  // red ramp, lossy
+    if (!testing::PythonHas("PIL")) GTEST_SKIP() << "python3-pil absent";
+    bool ok = false;
+    const std::string out = testing::RunPython(
+        "import sys\nfrom PIL import Image\n"
+        "print(\" \".join(str(v) for p in Image.open(sys.argv[1]).convert(\"RGB\").getdata()"
+        " for v in p))\n",
+        {dir / "sub.jpg"}, &ok);
+    ASSERT_TRUE(ok) << out;
+    const std::vector<double> v = testing::ParseNumbers(out);
+    ASSERT_EQ(v.size(), size_t(w * h * 3));
+    for (int i = 0; i < w * h; ++i)
+        for (int c = 0; c < 3; ++c)
+            ASSERT_EQ(d.At(c, 0).Value(i % w, i / w, 0), float(v[size_t(3 * i + c)]))
+                << i << " " << c;
 }
 
 }  // namespace
