@@ -289,11 +289,10 @@ TEST(Lif, RealTileScanMatchesNumpyDecoding) {
         "a = np.frombuffer(b, np.uint8)\n"
         "for m, tile in enumerate(el.iter(\"Tile\")):\n"
         "    print(tile.get(\"PosX\"), tile.get(\"PosY\"))\n"
-        "    v = [a[base + chans[c] + m * dims[10][1] + t * dims[4][1] + z * dims[3][1] + y * "
-        "dims[2][1]"
-        " + x * dims[1][1]] for t in range(dims[4][0]) for c in range(len(chans))"
-        " for z in range(dims[3][0]) for y in range(dims[2][0])"
-        " for x in range(dims[1][0])]\n"
+        "    T, C, Z, Y, X = np.meshgrid(*[np.arange(k) for k in (dims[4][0], len(chans),"
+        " dims[3][0], dims[2][0], dims[1][0])], indexing=\"ij\")\n"
+        "    v = a[base + np.array(chans)[C] + m * dims[10][1] + T * dims[4][1] + Z * dims[3][1]"
+        " + Y * dims[2][1] + X * dims[1][1]].ravel().tolist()\n"
         "    print(\" \".join(map(str, v)))\n",
         {path}, &ok);
     ASSERT_TRUE(ok) << out.substr(0, 2000);
