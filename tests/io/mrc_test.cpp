@@ -265,6 +265,34 @@ TEST(Mrc, BadHeaders) {
     EXPECT_TRUE(ThrowsWith([&] { ReadMrc(dir / "short.mrc"); }, "not an MRC file"));
 }
 
+// A map written by python3-mrcfile at test time with permuted axes (MAPC 3, MAPR 1,
+// MAPS 2: columns along Z, rows along X, sections along Y) holding 0, 1, 2, ... in file
+// order: voxel (x, y, z) is file element [section y][row x][column z].
+TEST(Mrc, PermutedAxesWrittenByMrcfile) {
+    if (!testing::PythonHas("mrcfile")) GTEST_SKIP() << "python3-mrcfile absent";
+    testing::TempDir dir;
+    const std::string path = dir / "perm.mrc";
+    bool ok = false;
+    const std::string out = testing::RunPython(
+        "import sys, mrcfile, numpy as np\n"
+        "with mrcfile.new(sys.argv[1]) as m:\n"
+        "    m.set_data(np.arange(60, dtype=np.float32).reshape(4, 5, 3))\n"
+        "    m.header.mapc, m.header.mapr, m.header.maps = 3, 1, 2\n"
+        "    m.voxel_size = (2.0, 3.0, 4.0)\n",
+        {path}, &ok);
+    ASSERT_TRUE(ok) << out;
+    Dataset d = ReadMrc(path);
+    ASSERT_EQ(d.info.size, glm::ivec3(5, 4, 3));
+    for (int z = 0; z < 3; ++z)
+        for (int y = 0; y < 4; ++y)
+            for (int x = 0; x < 5; ++x)
+                ASSERT_EQ(d.At(0, 0).Value(x, y, z), float((y * 5 + x) * 3 + z)) << x << y << z;
+    // mrcfile's voxel_size is CELLA / (MX, MY, MZ), as the reader's.
+    EXPECT_DOUBLE_EQ(d.info.spacing.x, 2e-4);
+    EXPECT_DOUBLE_EQ(d.info.spacing.y, 3e-4);
+    EXPECT_DOUBLE_EQ(d.info.spacing.z, 4e-4);
+}
+
 // The real map against python3-mrcfile, decoded when the test runs: mrcfile's array is
 // (section, row, column); EMD-3197 has MAPC/R/S 1, 2, 3, so that is (z, y, x).
 TEST(Mrc, RealMapMatchesMrcfile) {
