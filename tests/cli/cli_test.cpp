@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "io/image_io.h"
+#include "shared_data.h"
 
 namespace fs = std::filesystem;
 
@@ -44,7 +45,7 @@ const std::string kDna = std::string(FLUORAY_DATA_DIR) + "/neubias_xyzc_16bit__d
 TEST(Cli, InfoOnRealHyperstack) {
     // Expected values from ../shared/data/MANIFEST.tsv (NEUBIAS training-resources,
     // CC-BY-4.0): Z45 C2 Y130 X133, u16, 0.512 um xy, 0.499 um z.
-    if (!fs::exists(kDna)) GTEST_SKIP() << "shared data absent: " << kDna;
+    if (!fs::exists(kDna)) FLUORAY_SKIP_WITHOUT_SHARED("shared data absent: " << kDna);
     std::string out;
     ASSERT_EQ(RunFluoray("info --json " + kDna, &out), 0) << out;
     nlohmann::json j = nlohmann::json::parse(out);
@@ -63,7 +64,7 @@ TEST(Cli, InfoOnRealHyperstack) {
 }
 
 TEST(Cli, RenderRealStackWritesImage) {
-    if (!fs::exists(kDna)) GTEST_SKIP() << "shared data absent: " << kDna;
+    if (!fs::exists(kDna)) FLUORAY_SKIP_WITHOUT_SHARED("shared data absent: " << kDna);
     fs::path d = TempDir();
     std::string out;
     ASSERT_EQ(
@@ -124,7 +125,7 @@ TEST(Cli, FailuresNameTheProblemAndExitNonZero) {
 }
 
 TEST(Cli, SceneCommandRoundTripsThroughRender) {
-    if (!fs::exists(kDna)) GTEST_SKIP() << "shared data absent: " << kDna;
+    if (!fs::exists(kDna)) FLUORAY_SKIP_WITHOUT_SHARED("shared data absent: " << kDna);
     fs::path d = TempDir();
     std::string out;
     ASSERT_EQ(RunFluoray("scene " + kDna + " --channel-mode layered --size 40x39", &out), 0) << out;
@@ -179,7 +180,7 @@ TEST(Cli, ReferenceEngineRendersTheSameImage) {
 TEST(Cli, ReferenceEngineOnRealStack) {
     // The fast marchers against the reference on a real confocal stack (both channels,
     // 16-bit, anisotropic spacing): the same EXR, bit for bit, in DVR, MIP and cmip.
-    if (!fs::exists(kDna)) GTEST_SKIP() << "shared data absent: " << kDna;
+    if (!fs::exists(kDna)) FLUORAY_SKIP_WITHOUT_SHARED("shared data absent: " << kDna);
     fs::path d = TempDir();
     std::string out;
     for (std::string extra : {" --low 0.02", " --mode mip --azimuth 40 --perspective 30",

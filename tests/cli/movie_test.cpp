@@ -18,6 +18,7 @@
 #include "io/movie_test_util.h"
 #include "io/scene_file.h"
 #include "render/scene_renderer.h"
+#include "shared_data.h"
 
 namespace fs = std::filesystem;
 
@@ -303,7 +304,7 @@ TEST(Movie, RealSeriesExport) {
     const std::string data = FLUORAY_DATA_DIR;
     const std::string bdp = data + "/bdp2_microglia_series/volume--C00--T84.tif";
     const std::string stress = data + "/napari-stress_ExampleTifSequence.tif";
-    if (!fs::exists(bdp) || !fs::exists(stress)) GTEST_SKIP() << "shared data absent: " << data;
+    if (!fs::exists(bdp) || !fs::exists(stress)) FLUORAY_SKIP_WITHOUT_SHARED("shared data absent: " << data);
     TempFolder out;
     std::string log;
     ASSERT_EQ(RunMovie("movie " + bdp + " --size 64x64 -o " + out.Path() + "/bdp/f_%02d.png", &log),

@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "io/frame_cache.h"
 #include "io/movie_test_util.h"
+#include "shared_data.h"
 
 namespace fluoray {
 namespace {
@@ -190,14 +191,14 @@ TEST(LazyDataset, MissingFileIsAnError) {
 // napari-stress's oil-droplet time-lapse (BSD-3-Clause).
 TEST(LazyDataset, RealMicrogliaSeries) {
     std::string p = DataDir() + "/bdp2_microglia_series/volume--C00--T84.tif";
-    if (!std::filesystem::exists(p)) GTEST_SKIP() << p << " absent";
+    if (!std::filesystem::exists(p)) FLUORAY_SKIP_WITHOUT_SHARED(p << " absent");
     ExpectSameAsReadDataset(p, "series");
     EXPECT_EQ(LazyDataset::Open(p)->Frames(), 3);
 }
 
 TEST(LazyDataset, RealHyperstackTimeLapse) {
     std::string p = DataDir() + "/napari-stress_ExampleTifSequence.tif";
-    if (!std::filesystem::exists(p)) GTEST_SKIP() << p << " absent";
+    if (!std::filesystem::exists(p)) FLUORAY_SKIP_WITHOUT_SHARED(p << " absent");
     ExpectSameAsReadDataset(p, "tiff-frames");
     auto lazy = LazyDataset::Open(p);
     EXPECT_EQ(lazy->Frames(), 21);

@@ -23,6 +23,7 @@
 
 #include "io/format.h"
 #include "io/io_test_util.h"
+#include "shared_data.h"
 
 namespace fluoray {
 namespace {
@@ -93,7 +94,7 @@ class RealData : public ::testing::TestWithParam<Expected> {};
 
 TEST_P(RealData, MatchesManifestAndIndependentChecksum) {
     std::string dir = testing::DataDir();
-    if (dir.empty()) GTEST_SKIP() << "FLUORAY_DATA_DIR (shared/data) absent";
+    if (dir.empty()) FLUORAY_SKIP_WITHOUT_SHARED("FLUORAY_DATA_DIR (shared/data) absent");
     const Expected &e = GetParam();
     Dataset d = ReadDataset(dir + "/" + e.file);
     EXPECT_EQ(d.info.size, glm::ivec3(e.x, e.y, e.z));
@@ -135,7 +136,7 @@ INSTANTIATE_TEST_SUITE_P(SharedData, RealData, ::testing::ValuesIn(kExpected),
 // Format-specific metadata of the confocal formats (MANIFEST descriptions).
 TEST(RealDataMetadata, ConfocalFormats) {
     std::string dir = testing::DataDir();
-    if (dir.empty()) GTEST_SKIP() << "FLUORAY_DATA_DIR (shared/data) absent";
+    if (dir.empty()) FLUORAY_SKIP_WITHOUT_SHARED("FLUORAY_DATA_DIR (shared/data) absent");
     // ND2: 12-bit in uint16; plane 1 named '5-FAM/pH 9.0'; lasers 488 and 561 nm.
     Dataset nd2 = ReadDataset(dir + "/pims_nd2_cluster.nd2");
     EXPECT_EQ(nd2.info.format, "nd2");

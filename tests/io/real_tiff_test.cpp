@@ -14,6 +14,7 @@
 #include "core/error.h"
 #include "io/format.h"
 #include "io/tiff.h"
+#include "shared_data.h"
 
 namespace fluoray {
 namespace {
@@ -93,7 +94,7 @@ bool ParseValues(const std::string &description, double *lo, double *hi) {
 }
 
 TEST(RealTiff, DnaConfocalHyperstack) {
-    if (!HaveData()) GTEST_SKIP() << "no real data at " << kDataDir;
+    if (!HaveData()) FLUORAY_SKIP_WITHOUT_SHARED("no real data at " << kDataDir);
     // NEUBIAS training-resources, CC-BY-4.0.
     Dataset d = ReadOne("neubias_xyzc_16bit__dna_conf_wf.tif");
     EXPECT_EQ(d.info.format, "imagej-tiff");
@@ -109,7 +110,7 @@ TEST(RealTiff, DnaConfocalHyperstack) {
 }
 
 TEST(RealTiff, PaletteBeadsAreRawIndices) {
-    if (!HaveData()) GTEST_SKIP() << "no real data at " << kDataDir;
+    if (!HaveData()) FLUORAY_SKIP_WITHOUT_SHARED("no real data at " << kDataDir);
     // BioImageAnalysisNotebooks, CC-BY-4.0 / BSD-3. The manifest gives values 1..156: the
     // stored indices, not the colour map's 16-bit entries.
     Dataset d = ReadOne("bian_Bead_Image1_crop.tif");
@@ -120,7 +121,7 @@ TEST(RealTiff, PaletteBeadsAreRawIndices) {
 }
 
 TEST(RealTiff, EveryStackTiffInTheManifestMatchesShapeTypeAndRange) {
-    if (!HaveData()) GTEST_SKIP() << "no real data at " << kDataDir;
+    if (!HaveData()) FLUORAY_SKIP_WITHOUT_SHARED("no real data at " << kDataDir);
     int checked = 0;
     for (const ManifestRow &r : ReadManifest()) {
         if (!IsStackTiff(r)) continue;

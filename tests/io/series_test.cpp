@@ -8,6 +8,7 @@
 
 #include "io/format.h"
 #include "io/io_test_util.h"
+#include "shared_data.h"
 
 namespace fluoray {
 namespace {
@@ -86,7 +87,7 @@ TEST(Series, MissingOrMismatchedMemberSaysWhich) {
 
 TEST(Series, RealSeriesOfTheSharedData) {
     std::string data = testing::DataDir();
-    if (data.empty()) GTEST_SKIP() << "FLUORAY_DATA_DIR (shared/data) absent";
+    if (data.empty()) FLUORAY_SKIP_WITHOUT_SHARED("FLUORAY_DATA_DIR (shared/data) absent");
     // MANIFEST: 3 time points (T84, T105, T122) of 58x110x191 (ZYX) uint16.
     Dataset t = ReadDataset(data + "/bdp2_microglia_series/volume--C00--T105.tif");
     EXPECT_EQ(t.info.size, glm::ivec3(191, 110, 58));

@@ -10,6 +10,7 @@
 #include "core/fluorender_camera.h"
 #include "io/test_util.h"
 #include "io/vrp.h"
+#include "shared_data.h"
 
 using namespace fluoray;
 
@@ -28,7 +29,7 @@ bool ReferenceAbsent() {
 }
 
 #define SKIP_WITHOUT_REFERENCE() \
-    if (ReferenceAbsent()) GTEST_SKIP() << "reference projects or shared data absent"
+    if (ReferenceAbsent()) FLUORAY_SKIP_WITHOUT_SHARED("reference projects or shared data absent")
 
 const Channel &OnlyChannel(const Scene &s) {
     EXPECT_EQ(s.layers.size(), 1u);

@@ -17,6 +17,7 @@
 #include "io/vrp.h"
 #include "render/compare.h"
 #include "render/scene_renderer.h"
+#include "shared_data.h"
 
 #if defined(__has_feature)
 #if __has_feature(address_sanitizer)
@@ -85,13 +86,13 @@ TEST_P(Fidelity, LitRegionMatchesFluoRender) {
     const Floor &f = GetParam();
     std::string vrp = kRefDir + "/" + f.name + ".vrp", png = kRefDir + "/" + f.name + ".png";
     if (!std::filesystem::exists(vrp) || !std::filesystem::exists(png))
-        GTEST_SKIP() << "reference case " << f.name << " absent";
+        FLUORAY_SKIP_WITHOUT_SHARED("reference case " << f.name << " absent");
     std::vector<std::string> warnings;
     Scene scene;
     try {
         scene = ReadProject(vrp, &warnings);
     } catch (const Error &e) {
-        GTEST_SKIP() << "shared data absent: " << e.what();
+        FLUORAY_SKIP_WITHOUT_SHARED("shared data absent: " << e.what());
     }
     EXPECT_TRUE(warnings.empty()) << warnings[0];
     Image reference = ReadImage(png);
