@@ -15,7 +15,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(FLUORAY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FLUORAY_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FLUORAY_BUILD_BENCH "Build the Google Benchmark programs" ON)
-option(FLUORAY_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(FLUORAY_BUILD_FUZZ "Build the fuzz targets as libFuzzer programs (needs clang)" OFF)
 # The sanitized build leaves it out: an ASan extension cannot load into Debian's python3.
 option(FLUORAY_BUILD_PYTHON "Build the Python module (pybind11, for /usr/bin/python3)" ON)
 set(FLUORAY_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
@@ -193,6 +193,8 @@ if(FLUORAY_BUILD_PYTHON AND NOT FLUORAY_SANITIZE)
   endif()
 endif()
 
-if(FLUORAY_BUILD_FUZZ AND EXISTS ${CMAKE_SOURCE_DIR}/tests/fuzz/CMakeLists.txt)
+# The fuzz targets: libFuzzer programs with FLUORAY_BUILD_FUZZ (clang), else, with the
+# tests, corpus replays run by ctest (tests/fuzz/CMakeLists.txt).
+if(FLUORAY_BUILD_FUZZ OR FLUORAY_BUILD_TESTS)
   add_subdirectory(tests/fuzz)
 endif()

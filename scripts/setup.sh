@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
-# fluoray set-up on Debian 12, as root. One script, four verbs:
+# fluoray set-up on Debian 12, as root. One script, five verbs:
 #   scripts/setup.sh demo   install what is missing, build (Release), render the demo
-#   scripts/setup.sh test   install, build Release and Debug+ASan+UBSan, run the suite in both
+#   scripts/setup.sh test   install, build Release and Debug+ASan+UBSan, run the suite in
+#                           both; build the libFuzzer targets with clang (a compile check)
 #   scripts/setup.sh build  install and build Release only
+#   scripts/setup.sh fuzz [seconds-per-target] [target ...]
+#                           install clang and libFuzzer, fuzz every reader (scripts/fuzz.sh)
 #   scripts/setup.sh deps   install the Debian packages only
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -36,10 +39,15 @@ PACKAGES=(
   python3-mrcfile            # tests: independent MRC decoder the MRC reader is checked against
   python3-pil                # tests: independent JPEG decoding (numpy, above, decodes a LIF)
 )
+# For `test` and `fuzz` only: the fuzz targets are libFuzzer programs.
+FUZZ_PACKAGES=(
+  clang libclang-rt-dev      # clang and its compiler-rt (libFuzzer, ASan, UBSan runtimes)
+)
 
-install_deps() {
-  local missing=()
-  for p in "${PACKAGES[@]}"; do
+install_deps() {  # $1 = "fuzz": the fuzzing packages too
+  local missing=() wanted=("${PACKAGES[@]}")
+  [ "${1:-}" = fuzz ] && wanted+=("${FUZZ_PACKAGES[@]}")
+  for p in "${wanted[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
   if [ ${#missing[@]} -gt 0 ]; then
@@ -65,12 +73,30 @@ build_asan() {
   cmake --build build-asan -j "$(jobs)"
 }
 
+# The libFuzzer targets (tests/fuzz/*_fuzz.cpp), compiled and linked with clang, then run
+# once over their kept corpus (-runs=0): a check that they build, not fuzzing. core/ and
+# io/ unoptimised and uninstrumented: only the targets' own files see -fsanitize=fuzzer.
+build_fuzz_check() {
+  cmake -S . -B build-fuzz-check -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-O0 \
+        -DCMAKE_C_FLAGS_DEBUG=-O0 -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+        -DFLUORAY_BUILD_FUZZ=ON -DFLUORAY_BUILD_TESTS=OFF -DFLUORAY_BUILD_BENCH=OFF \
+        -DFLUORAY_BUILD_PYTHON=OFF
+  cmake --build build-fuzz-check -j "$(jobs)" --target fuzz_targets
+  for f in tests/fuzz/*_fuzz.cpp; do
+    local t; t="$(basename "$f" .cpp)"
+    [ -d "tests/fuzz/corpus/$t" ] || continue
+    "build-fuzz-check/tests/fuzz/$t" -runs=0 "tests/fuzz/corpus/$t" > "build-fuzz-check/$t.log" 2>&1 ||
+      { cat "build-fuzz-check/$t.log"; echo "setup: $t failed on its corpus" >&2; return 1; }
+  done
+  echo "setup: fuzz targets built and run over their corpus"
+}
+
 run_tests() {  # $1 = build folder
   ctest --test-dir "$1" --output-on-failure -j "$(jobs)" --timeout 600
 }
 
 case "${1:-}" in
-  deps) install_deps ;;
+  deps) install_deps fuzz ;;
   build) install_deps; build_release ;;
   demo)
     install_deps; build_release
@@ -78,13 +104,19 @@ case "${1:-}" in
     echo "setup: wrote $(pwd)/fluoray-demo.png"
     ;;
   test)
-    install_deps
+    install_deps fuzz
     build_release
     run_tests build
+    build_fuzz_check
     build_asan
     export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
     export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
     run_tests build-asan
     ;;
-  *) echo "usage: $0 demo|test|build|deps" >&2; exit 2 ;;
+  fuzz)
+    shift
+    install_deps fuzz
+    bash scripts/fuzz.sh "$@"
+    ;;
+  *) echo "usage: $0 demo|test|build|fuzz|deps" >&2; exit 2 ;;
 esac
