@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "io/json_text.h"
 
 namespace fluoray {
 
@@ -47,11 +48,7 @@ double Number(const json &j, const std::string &name, const std::string &at, dou
 }
 
 json Parse(const std::string &text, const std::string &name) {
-    try {
-        return json::parse(text);
-    } catch (const json::parse_error &e) {
-        throw Error(name + ": not valid JSON: " + e.what());
-    }
+    return ParseJsonText(text, name);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "io/json_text.h"
 
 namespace fluoray {
 
@@ -364,12 +365,7 @@ json MeshLayerJson(const MeshLayer &m) {
 }  // namespace
 
 Scene ParseScene(const std::string &text, const std::string &name, const std::string &baseDir) {
-    json root;
-    try {
-        root = json::parse(text);
-    } catch (const json::parse_error &e) {
-        throw Error(name + ": not valid JSON: " + e.what());
-    }
+    json root = ParseJsonText(text, name);
     Reader r(root, "", name);
     Scene s;
     if (!r.Has("version")) r.Fail("/version", "missing (this fluoray writes version 1)");

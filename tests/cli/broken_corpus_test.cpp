@@ -152,13 +152,11 @@ TEST(BrokenCorpus, HoldsAtLeastAHundredFiles) {
     EXPECT_GE(Cases().size(), 100u) << kBroken;
 }
 
-TEST_P(BrokenFile, InfoFailsNamingIt) {
+// Both commands in one test: half the test processes (each start of the test program
+// costs more than a fluoray run in the sanitizer build).
+TEST_P(BrokenFile, InfoAndRenderFailNamingIt) {
     const std::string path = (kBroken / GetParam()).string();
     Expect({"info", path}, "fluoray info " + path);
-}
-
-TEST_P(BrokenFile, RenderFailsNamingIt) {
-    const std::string path = (kBroken / GetParam()).string();
     if (IsMesh(path))
         Expect({"render", (kBroken / "tiny.tif").string(), "--mesh", path, "-o", "OUT", "--size",
                 "16x16"},
