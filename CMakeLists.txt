@@ -38,12 +38,14 @@ if(FLUORAY_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
-  # One Highway target, the baseline one, instead of one per instruction set: the
-  # sanitized build compiles a quarter of the vector kernels (packet_march.cpp alone took
-  # over 5 CPU minutes with all targets at -O1 + ASan), and the baseline's emulated
-  # gathers are plain loads that ASan checks. The Release suite tests the target the
-  # machine dispatches to.
-  add_compile_definitions(HWY_COMPILE_ONLY_STATIC=1)
+  # Highway's dynamic dispatch as in Release, over fewer targets: AVX3 (AVX-512) and
+  # AVX2, what x86-64 servers dispatch to, and the scalar baseline (the fallback, whose
+  # plain loads ASan checks one by one). SSE4 and SSSE3 are left out to bound the
+  # compile time: every target is one more instrumented copy of each vector kernel.
+  # Tests that force targets (hwy::SetSupportedTargetsForTest) run all three.
+  set(FLUORAY_SANITIZE_HWY_DISABLED "HWY_SSE4|HWY_SSSE3" CACHE STRING
+      "Highway targets the sanitizer build does not compile")
+  add_compile_definitions("HWY_DISABLED_TARGETS=(${FLUORAY_SANITIZE_HWY_DISABLED})")
 endif()
 
 find_package(glm REQUIRED)

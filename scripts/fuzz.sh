@@ -11,7 +11,8 @@
 # past finding) and the real files of its format in ../shared/data, whole: no -max_len,
 # so libFuzzer takes the largest seed as its limit and a CZI's or ND2's directory at the
 # end of the file stays in. Its growing corpus is build-fuzz/corpus/<target>/; findings
-# (crash-*, timeout-*, oom-*, leak-*) go to build-fuzz/findings/<target>/, each worth a
+# (crash-*, timeout-* beyond FUZZ_TIMEOUT=30 s, oom-* beyond 1 GiB, leak-*) go to
+# build-fuzz/findings/<target>/, each worth a
 # copy in tests/fuzz/corpus/<target>/regress_<what> once fixed. Each run appends a line
 # to build-fuzz/fuzz-log.tsv: date, target, CPU-seconds, executions, coverage, features,
 # corpus size, exit status (the figures docs/fuzzing.md records).
@@ -30,6 +31,10 @@ SECONDS_PER_TARGET=300
 if [ "$MODE" = fuzz ] && [ $# -gt 0 ] && [[ "$1" =~ ^[0-9]+$ ]]; then SECONDS_PER_TARGET="$1"; shift; fi
 TARGETS=("$@")
 [ ${#TARGETS[@]} -eq 0 ] && TARGETS=("${ALL[@]}")
+
+# Seconds of wall time one input may take. Generous: at nice 19 on a busy machine a fuzzer
+# gets a small share of a core, and libFuzzer's clock is the wall clock.
+TIMEOUT="${FUZZ_TIMEOUT:-30}"
 
 SAN="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
@@ -90,7 +95,7 @@ for t in "${TARGETS[@]}"; do
   rc=0
   TIMEFORMAT='%U %S'
   { time nice -n 19 "$bin" "$work" -max_total_time="$SECONDS_PER_TARGET" -rss_limit_mb=2048 \
-      -malloc_limit_mb=1024 -timeout=10 -artifact_prefix="$findings/" -print_final_stats=1 \
+      -malloc_limit_mb=1024 -timeout="$TIMEOUT" -artifact_prefix="$findings/" -print_final_stats=1 \
       > "build-fuzz/$t.log" 2>&1 || rc=$?; } 2> "build-fuzz/$t.time"
   cpu=$(awk '{printf "%.0f", $1 + $2}' "build-fuzz/$t.time" 2>/dev/null || echo "?")
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "build-fuzz/$t.log" | grep -o '[0-9]*$' || echo "?")

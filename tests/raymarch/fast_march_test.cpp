@@ -2,6 +2,7 @@
 // has, for every voxel type, interpolation and projection, with and without the SIMD
 // kernel; and the pieces it is made of (the macrocell grid, the sample-run kernels).
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <string>
 
@@ -13,6 +14,7 @@
 #include "raymarch/depth_group.h"
 #include "raymarch/empty_space.h"
 #include "raymarch/fast_march.h"
+#include "raymarch/for_each_target.h"
 #include "raymarch/packet_march.h"
 #include "raymarch/render.h"
 #include "raymarch/simd_sample.h"
@@ -208,6 +210,36 @@ TEST(FastMarch, SameImageAsReferenceInEveryMode) {
                     }
                 }
     }
+}
+
+TEST(FastMarch, PacketsOnEverySimdTargetSameAsReference) {
+    // The packet marcher compiled for each SIMD target (AVX3, AVX2, ..., scalar) against
+    // the reference integrator, bit for bit, in every scene on a u16 volume.
+    // The targets run include the one the dispatcher picks unforced (Release's).
+    const std::string dispatched = SimdTargetName();
+    std::string names;
+    fluoray::testing::ForEachTarget([&] { names += std::string(" ") + SimdTargetName(); });
+    std::printf("SIMD targets run:%s (dispatched unforced: %s)\n", names.c_str(),
+                dispatched.c_str());
+    EXPECT_NE(names.find(" " + dispatched), std::string::npos) << names;
+    Volume vol = TestVolume(VoxelType::U16);
+    MacrocellGrid grid = BuildMacrocellGrid(vol);
+    for (const Scene &sc : Scenes())
+        for (Projection proj : {Projection::Orthographic, Projection::Perspective}) {
+            MarchSettings ms = sc.ms;
+            Camera cam = TestCamera(vol, proj);
+            ms.reference = true;
+            ChannelImage ref = RenderChannel(vol, sc.tf, ms, cam);
+            ms.reference = false;
+            FastMarchOptions fo;
+            fo.simd = fo.packets = true;
+            fo.grid = &grid;
+            fluoray::testing::ForEachTarget([&] {
+                ChannelImage fast = RenderChannelFast(vol, sc.tf, ms, cam, fo);
+                EXPECT_TRUE(BitIdentical(ref, fast))
+                    << sc.name << (proj == Projection::Perspective ? " persp" : " ortho");
+            });
+        }
 }
 
 TEST(FastMarch, RenderChannelDispatchesToTheFastPath) {
@@ -608,37 +640,41 @@ TEST(MacrocellGrid, MipBoundCoversTheCurve) {
 
 TEST(SampleRun, SimdKernelEqualsScalarKernel) {
     // Random rays through (and past the edges of) small volumes of each type: the
-    // Highway kernel returns the scalar loop's values bit for bit, and their range.
-    for (VoxelType type : {VoxelType::U8, VoxelType::U16, VoxelType::F32}) {
-        Volume vol = TestVolume(type, {19, 13, 11});
-        VoxelView view;
-        view.data = vol.bytes.data();
-        view.type = type;
-        view.size = vol.size;
-        view.bytes = vol.bytes.size();
-        view.normScale = 1.0f / 4095.0f, view.normBias = 0.01f;
-        ASSERT_TRUE(SimdSampleSupports(view));
-        for (Interpolation interp : {Interpolation::Linear, Interpolation::Nearest})
-            for (int k = 0; k < 200; ++k) {
-                view.interpolation = interp;
-                SampleRun run;
-                run.oIndex = glm::vec3(HashUniform(9, k, 0) * 30 - 5, HashUniform(9, k, 1) * 24 - 5,
-                                       HashUniform(9, k, 2) * 20 - 5);
-                run.dIndex = glm::normalize(glm::vec3(HashUniform(9, k, 3) - 0.5f,
-                                                      HashUniform(9, k, 4) - 0.5f,
-                                                      HashUniform(9, k, 5) - 0.5f));
-                run.t0 = HashUniform(9, k, 6) * 3.0f;
-                run.dt = 0.3f + HashUniform(9, k, 7);
-                run.j0 = int(HashUniform(9, k, 8) * 5);
-                run.count = 1 + k % kMaxSampleRun;
-                float a[kMaxSampleRun], b[kMaxSampleRun];
-                glm::vec2 ra = SampleRunScalar(view, run, a);
-                glm::vec2 rb = SampleRunSimd(view, run, b);
-                ASSERT_EQ(std::memcmp(a, b, sizeof(float) * run.count), 0)
-                    << VoxelTypeName(type) << " " << InterpolationName(interp) << " ray " << k;
-                ASSERT_EQ(ra, rb);
-            }
-    }
+    // Highway kernel of every target returns the scalar loop's values bit for bit, and
+    // their range.
+    fluoray::testing::ForEachTarget([] {
+        for (VoxelType type : {VoxelType::U8, VoxelType::U16, VoxelType::F32}) {
+            Volume vol = TestVolume(type, {19, 13, 11});
+            VoxelView view;
+            view.data = vol.bytes.data();
+            view.type = type;
+            view.size = vol.size;
+            view.bytes = vol.bytes.size();
+            view.normScale = 1.0f / 4095.0f, view.normBias = 0.01f;
+            ASSERT_TRUE(SimdSampleSupports(view));
+            for (Interpolation interp : {Interpolation::Linear, Interpolation::Nearest})
+                for (int k = 0; k < 200; ++k) {
+                    view.interpolation = interp;
+                    SampleRun run;
+                    run.oIndex =
+                        glm::vec3(HashUniform(9, k, 0) * 30 - 5, HashUniform(9, k, 1) * 24 - 5,
+                                  HashUniform(9, k, 2) * 20 - 5);
+                    run.dIndex = glm::normalize(glm::vec3(HashUniform(9, k, 3) - 0.5f,
+                                                          HashUniform(9, k, 4) - 0.5f,
+                                                          HashUniform(9, k, 5) - 0.5f));
+                    run.t0 = HashUniform(9, k, 6) * 3.0f;
+                    run.dt = 0.3f + HashUniform(9, k, 7);
+                    run.j0 = int(HashUniform(9, k, 8) * 5);
+                    run.count = 1 + k % kMaxSampleRun;
+                    float a[kMaxSampleRun], b[kMaxSampleRun];
+                    glm::vec2 ra = SampleRunScalar(view, run, a);
+                    glm::vec2 rb = SampleRunSimd(view, run, b);
+                    ASSERT_EQ(std::memcmp(a, b, sizeof(float) * run.count), 0)
+                        << VoxelTypeName(type) << " " << InterpolationName(interp) << " ray " << k;
+                    ASSERT_EQ(ra, rb);
+                }
+        }
+    });
 }
 
 TEST(PowF, WithinItsErrorBoundOfTheExactPower) {
@@ -696,11 +732,13 @@ TEST(PowF, SimdCopyIsBitIdentical) {
     for (int i = 0; i < 200; ++i) x.push_back(std::ldexp(HashUniform(5, i, 1), -130));
     for (float s : {0.0f, 1.0f, 1e-38f, 3e-39f, kInfinity, -0.5f, std::nanf("")}) x.push_back(s);
     std::vector<float> out(x.size());
-    for (float e : {0.25f, 1.0f, 1.0f / 0.7f, 2.0f, 7.5f}) {
-        PowSimdForTest(x.data(), e, out.data(), x.size());
-        for (size_t i = 0; i < x.size(); ++i) {
-            float ref = PowF(x[i], e);
-            ASSERT_TRUE(std::memcmp(&ref, &out[i], 4) == 0) << x[i] << "^" << e;
+    fluoray::testing::ForEachTarget([&] {
+        for (float e : {0.25f, 1.0f, 1.0f / 0.7f, 2.0f, 7.5f}) {
+            PowSimdForTest(x.data(), e, out.data(), x.size());
+            for (size_t i = 0; i < x.size(); ++i) {
+                float ref = PowF(x[i], e);
+                ASSERT_TRUE(std::memcmp(&ref, &out[i], 4) == 0) << x[i] << "^" << e;
+            }
         }
-    }
+    });
 }

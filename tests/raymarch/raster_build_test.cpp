@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 #include <hwy/targets.h>
 
+#include "raymarch/for_each_target.h"
 #include "raymarch/raster_build.h"
 
 using namespace fluoray;
@@ -35,17 +36,7 @@ Projection2D MakeProjection(std::mt19937 &rng) {
     return p;
 }
 
-// Runs `body` once for every SIMD target this machine can run (Highway's dispatch
-// mocked), so that each target's kernel is held to the definitions, not only the best.
-template <typename Body>
-void ForEachTarget(Body body) {
-    for (int64_t target : hwy::SupportedAndGeneratedTargets()) {
-        hwy::SetSupportedTargetsForTest(target);
-        SCOPED_TRACE(hwy::TargetName(target));
-        body();
-    }
-    hwy::SetSupportedTargetsForTest(0);
-}
+using fluoray::testing::ForEachTarget;
 
 // std::llround: half away from zero.
 int64_t Round(double x) {

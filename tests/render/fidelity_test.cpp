@@ -3,8 +3,14 @@
 // The floors are the figures measured when this was written (docs/fluorender-fidelity.md),
 // loosened by a little for floating-point drift: they catch regressions, they are not the
 // targets (SSIM ≥ 0.98, NRMSE ≤ 0.10), which some cases do not reach yet. Skipped when the
-// reference folder or the shared data are absent, and in sanitizer or unoptimised builds
-// (the 934 × 870 canvases take about 45 s in all in a Release build on 2 cores).
+// reference folder or the shared data are absent (failing instead with CI=true).
+// In sanitizer and unoptimised builds the canvases are halved (the 934 × 870 canvases take
+// about 45 s in all in a Release build on 2 cores): each case renders at half the
+// reference's width and height and is compared with the reference averaged over 2 × 2
+// pixels, against floors measured that way. FLUORAY_FIDELITY_HALF=1 does the same in any
+// build (how those floors were measured).
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <tuple>
@@ -63,26 +69,58 @@ struct Floor {
     const char *name;
     double ssim;   // lit-region luma SSIM at least this
     double nrmse;  // lit-region NRMSE at most this
+    // The same at half the width and height against the 2 × 2 averaged reference.
+    double halfSsim, halfNrmse;
 };
 
-// Measured (Release, docs/fluorender-fidelity.md) minus 0.002 SSIM, plus 0.005 NRMSE.
+// Measured (Release, docs/fluorender-fidelity.md) minus 0.002 SSIM, plus 0.005 NRMSE; the
+// half-size pair measured the same way (FLUORAY_FIDELITY_HALF=1, Release). Half-size
+// figures are lower, most for fog and shadow_noswap.
 const Floor kFloors[] = {
-    {"dvr_default", 0.997, 0.019},    {"dvr_default_z4", 0.997, 0.019},
-    {"dvr_tf_a_z4", 0.996, 0.026},    {"mip_default_z4", 0.997, 0.027},
-    {"dvr_shading_z4", 0.997, 0.028}, {"tone_equalize_vol_z4", 0.995, 0.086},
-    {"dna_composite", 0.996, 0.030},  {"shadow_noswap", 0.997, 0.040},
-    {"dvr_rot_y_045", 0.997, 0.019},  {"time_t10", 0.992, 0.046},
-    {"clip_z", 0.997, 0.020},         {"fog", 0.997, 0.037},
+    {"dvr_default", 0.997, 0.019, 0.995, 0.067},
+    {"dvr_default_z4", 0.997, 0.019, 0.997, 0.026},
+    {"dvr_tf_a_z4", 0.996, 0.026, 0.995, 0.026},
+    {"mip_default_z4", 0.997, 0.027, 0.997, 0.039},
+    {"dvr_shading_z4", 0.997, 0.028, 0.997, 0.049},
+    {"tone_equalize_vol_z4", 0.995, 0.086, 0.978, 0.166},
+    {"dna_composite", 0.996, 0.030, 0.993, 0.042},
+    {"shadow_noswap", 0.997, 0.040, 0.992, 0.225},
+    {"dvr_rot_y_045", 0.997, 0.019, 0.997, 0.040},
+    {"time_t10", 0.992, 0.046, 0.992, 0.047},
+    {"clip_z", 0.997, 0.020, 0.994, 0.067},
+    {"fog", 0.997, 0.037, 0.944, 0.367},
 };
+
+// Half-size canvases: in sanitizer and unoptimised builds, or when asked for.
+bool HalfSize() {
+#if defined(FLUORAY_FIDELITY_SANITIZED) || !defined(NDEBUG)
+    return true;
+#else
+    const char *v = std::getenv("FLUORAY_FIDELITY_HALF");
+    return v && std::strcmp(v, "1") == 0;
+#endif
+}
+
+// The mean of each 2 × 2 block (a last odd row or column is dropped).
+Image HalveImage(const Image &in) {
+    Image out(in.width / 2, in.height / 2);
+    for (int y = 0; y < out.height; ++y)
+        for (int x = 0; x < out.width; ++x)
+            for (int c = 0; c < 4; ++c) {
+                float sum = 0.0f;
+                for (int dy = 0; dy < 2; ++dy)
+                    for (int dx = 0; dx < 2; ++dx)
+                        sum += in.rgba[4 * in.Index(2 * x + dx, 2 * y + dy) + size_t(c)];
+                out.rgba[4 * out.Index(x, y) + size_t(c)] = 0.25f * sum;
+            }
+    return out;
+}
 
 class Fidelity : public testing::TestWithParam<Floor> {};
 
 }  // namespace
 
 TEST_P(Fidelity, LitRegionMatchesFluoRender) {
-#if defined(FLUORAY_FIDELITY_SANITIZED) || !defined(NDEBUG)
-    GTEST_SKIP() << "fidelity renders run only in optimised builds without sanitizers";
-#endif
     const Floor &f = GetParam();
     std::string vrp = kRefDir + "/" + f.name + ".vrp", png = kRefDir + "/" + f.name + ".png";
     if (!std::filesystem::exists(vrp) || !std::filesystem::exists(png))
@@ -96,14 +134,18 @@ TEST_P(Fidelity, LitRegionMatchesFluoRender) {
     }
     EXPECT_TRUE(warnings.empty()) << warnings[0];
     Image reference = ReadImage(png);
+    const bool half = HalfSize();
+    if (half) reference = HalveImage(reference);
     scene.width = reference.width;
     scene.height = reference.height;
     FileVolumes volumes;
     Image render = RenderScene(scene, volumes);
     Comparison c = CompareImages(render, reference);
     ASSERT_FALSE(c.litRegion.All());
-    EXPECT_GE(c.lit.ssim, f.ssim) << f.name;
-    EXPECT_LE(c.lit.nrmse, f.nrmse) << f.name;
+    std::printf("%s %dx%d: lit SSIM %.4f, NRMSE %.4f\n", f.name, scene.width, scene.height,
+                c.lit.ssim, c.lit.nrmse);
+    EXPECT_GE(c.lit.ssim, half ? f.halfSsim : f.ssim) << f.name << (half ? " (half size)" : "");
+    EXPECT_LE(c.lit.nrmse, half ? f.halfNrmse : f.nrmse) << f.name << (half ? " (half size)" : "");
 }
 
 INSTANTIATE_TEST_SUITE_P(FluoRender226, Fidelity, testing::ValuesIn(kFloors),
