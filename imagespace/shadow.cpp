@@ -184,6 +184,13 @@ RowWalk(double total, const RowTaps *rows, int nRows, const float *q, const floa
         const float *ny, float density) {
     typedef float Lanes __attribute__((vector_size(kLanes * sizeof(float))));
     typedef int Index __attribute__((vector_size(kLanes * sizeof(int))));
+    // A lane permutation: GCC spells it __builtin_shuffle(v, mask), clang (the fuzzing
+    // build) __builtin_shufflevector(v, v, lanes...); the same operation either way.
+#if defined(__clang__)
+#define FLUORAY_PERMUTE(v, ...) __builtin_shufflevector(v, v, __VA_ARGS__)
+#else
+#define FLUORAY_PERMUTE(v, ...) __builtin_shuffle(v, Index{__VA_ARGS__})
+#endif
     const Lanes zero = {}, one = zero + 1.0f, c07 = zero + 0.7f, dens = zero + density;
     for (int r0 = 0; r0 < nRows; r0 += kRowGroup) {
         const int r1 = std::min(r0 + kRowGroup, nRows);
@@ -207,10 +214,10 @@ RowWalk(double total, const RowTaps *rows, int nRows, const float *q, const floa
             }
         }
         // The tree: halves, quarters, eighths, pairs (same operations in every clone).
-        acc += __builtin_shuffle(acc, Index{8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7});
-        acc += __builtin_shuffle(acc, Index{4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11});
-        acc += __builtin_shuffle(acc, Index{2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13});
-        acc += __builtin_shuffle(acc, Index{1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14});
+        acc += FLUORAY_PERMUTE(acc, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7);
+        acc += FLUORAY_PERMUTE(acc, 4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11);
+        acc += FLUORAY_PERMUTE(acc, 2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13);
+        acc += FLUORAY_PERMUTE(acc, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14);
         total += double(acc[0]);
         if (total >= 1.0) break;
     }

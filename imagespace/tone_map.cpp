@@ -129,7 +129,13 @@ FLUORAY_CLONES void LevelRowChunks(float *l, const float *v, const int *base, co
         std::memcpy(&r0, rel0 + size_t(c) * kChunk, sizeof r0);
         std::memcpy(&r1, rel1 + size_t(c) * kChunk, sizeof r1);
         std::memcpy(&vf, f + size_t(c) * kChunk, sizeof vf);
+#if defined(__clang__)  // clang (the fuzzing build) has no variable-mask __builtin_shuffle
+        V8 a, b;
+        for (int i = 0; i < kChunk; ++i)
+            a[i] = t[r0[i] & (kChunk - 1)], b[i] = t[r1[i] & (kChunk - 1)];
+#else
         const V8 a = __builtin_shuffle(t, r0), b = __builtin_shuffle(t, r1);
+#endif
         V8 m = a * (one - vf) + b * vf;
         m = m < floor ? floor : m;
         std::memcpy(l + size_t(c) * kChunk, &m, sizeof m);
