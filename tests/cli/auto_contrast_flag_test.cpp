@@ -9,23 +9,15 @@
 #include <string>
 
 #include <gtest/gtest.h>
+
 #include <nlohmann/json.hpp>
+#include "cli/run_fluoray.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-int RunFluorayCli(const std::string &args, std::string *out) {
-    std::string cmd = std::string(FLUORAY_BINARY) + " " + args + " 2>&1";
-    FILE *p = popen(cmd.c_str(), "r");
-    if (!p) return -1;
-    char buf[4096];
-    out->clear();
-    size_t n;
-    while ((n = fread(buf, 1, sizeof buf, p)) > 0) out->append(buf, n);
-    int status = pclose(p);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using fluoray::test::RunFluoray;
 
 // A 16×16×4 u8 ramp: value x·16 for x = 0..15, 64 voxels of each.
 std::string WriteRamp() {
@@ -45,7 +37,7 @@ std::string WriteRamp() {
 TEST(AutoContrastFlag, SceneTakesThePercentileWindow) {
     const std::string ramp = WriteRamp();
     std::string out;
-    ASSERT_EQ(RunFluorayCli("scene " + ramp + " --auto-contrast 10", &out), 0) << out;
+    ASSERT_EQ(RunFluoray("scene " + ramp + " --auto-contrast 10", &out), 0) << out;
     nlohmann::json ch = nlohmann::json::parse(out)["layers"][0]["group"]["channels"][0];
     // 1024 voxels, 102 cut from each end: value 16 (rank 103) to value 224 (rank 922),
     // v = value/255, at the edges of the 4096 histogram bins.
@@ -53,17 +45,17 @@ TEST(AutoContrastFlag, SceneTakesThePercentileWindow) {
     EXPECT_NEAR(ch["offset"].get<double>(), (std::floor(224.0 / 255.0 * 4096) + 1) / 4096, 1e-6);
 
     // Without a value: 0.35 % of 1024 is 3 voxels, so the window is the whole ramp.
-    ASSERT_EQ(RunFluorayCli("scene " + ramp + " --auto-contrast", &out), 0) << out;
+    ASSERT_EQ(RunFluoray("scene " + ramp + " --auto-contrast", &out), 0) << out;
     ch = nlohmann::json::parse(out)["layers"][0]["group"]["channels"][0];
     EXPECT_NEAR(ch["low"].get<double>(), 0.0, 1e-6);
     EXPECT_NEAR(ch["offset"].get<double>(), (std::floor(240.0 / 255.0 * 4096) + 1) / 4096, 1e-6);
 
-    ASSERT_EQ(RunFluorayCli("scene " + ramp, &out), 0) << out;
+    ASSERT_EQ(RunFluoray("scene " + ramp, &out), 0) << out;
     ch = nlohmann::json::parse(out)["layers"][0]["group"]["channels"][0];
     EXPECT_EQ(ch["low"].get<double>(), 0.0);
     EXPECT_EQ(ch["offset"].get<double>(), 1.0);
 
-    EXPECT_NE(RunFluorayCli("scene " + ramp + " --auto-contrast 70", &out), 0);
+    EXPECT_NE(RunFluoray("scene " + ramp + " --auto-contrast 70", &out), 0);
     EXPECT_NE(out.find("--auto-contrast"), std::string::npos) << out;
     fs::remove_all(fs::path(ramp).parent_path());
 }
@@ -72,20 +64,20 @@ TEST(AutoContrastFlag, RenderAppliesIt) {
     const std::string ramp = WriteRamp();
     const std::string dir = fs::path(ramp).parent_path().string();
     std::string out;
-    ASSERT_EQ(RunFluorayCli("render " + ramp + " -o " + dir + "/plain.png --size 16x16", &out), 0)
+    ASSERT_EQ(RunFluoray("render " + ramp + " -o " + dir + "/plain.png --size 16x16", &out), 0)
         << out;
     ASSERT_EQ(
-        RunFluorayCli("render " + ramp + " --auto-contrast 10 -o " + dir + "/auto.png --size 16x16",
-                      &out),
+        RunFluoray("render " + ramp + " --auto-contrast 10 -o " + dir + "/auto.png --size 16x16",
+                   &out),
         0)
         << out;
     // The same as rendering the scene that `scene --auto-contrast 10` prints.
     ASSERT_EQ(
-        RunFluorayCli("scene " + ramp + " --auto-contrast 10 --size 16x16 > " + dir + "/auto.json",
-                      &out),
+        RunFluoray("scene " + ramp + " --auto-contrast 10 --size 16x16 > " + dir + "/auto.json",
+                   &out),
         0)
         << out;
-    ASSERT_EQ(RunFluorayCli("render " + dir + "/auto.json -o " + dir + "/auto_scene.png", &out), 0)
+    ASSERT_EQ(RunFluoray("render " + dir + "/auto.json -o " + dir + "/auto_scene.png", &out), 0)
         << out;
     auto bytes = [](const std::string &p) {
         std::ifstream in(p, std::ios::binary);

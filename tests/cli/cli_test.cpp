@@ -8,7 +8,9 @@
 #include <string>
 
 #include <gtest/gtest.h>
+
 #include <nlohmann/json.hpp>
+#include "cli/run_fluoray.h"
 
 #include "io/image_io.h"
 #include "shared_data.h"
@@ -17,18 +19,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Runs `fluoray ARGS`, returns the exit status; stdout and stderr go to *out.
-int RunFluoray(const std::string &args, std::string *out) {
-    std::string cmd = std::string(FLUORAY_BINARY) + " " + args + " 2>&1";
-    FILE *p = popen(cmd.c_str(), "r");
-    if (!p) return -1;
-    char buf[4096];
-    out->clear();
-    size_t n;
-    while ((n = fread(buf, 1, sizeof buf, p)) > 0) out->append(buf, n);
-    int status = pclose(p);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using fluoray::test::RunFluoray;
 
 fs::path TempDir() {
     fs::path d = fs::temp_directory_path() /
