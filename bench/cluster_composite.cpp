@@ -1,6 +1,7 @@
 // cluster_composite: what `mpirun -np N fluoray render` costs per rank (docs/cluster.md).
 //   mpirun -np N build/cluster_composite composite [SIZES] [REPS]
 //   mpirun -np N build/cluster_composite memory [VOLUME] [FILE]
+//   mpirun -np N build/cluster_composite march [IMAGE] [REPS] [THREADS]
 //     SIZES  image sizes, square, comma-separated (default 256,512,1024,2048)
 //     REPS   composites timed per size (default 5; the median is kept)
 //     VOLUME WxHxD of the u16 TIFF the memory part writes and renders (default 256x256x256)
@@ -13,6 +14,13 @@
 //    (FILE, default /tmp/fluoray_cluster_bench.tif), rendered across the ranks (DVR,
 //    256x256); per rank the bytes of its brick with ghosts and its peak RSS
 //    (getrusage) before reading and after the frame, against the whole volume's bytes.
+// 3. March and combine: a 128x128x192 u8 volume of blobs over noise, held whole by every
+//    rank, one channel marched across the ranks (RankMarcher::March) at IMAGE² (default
+//    256) with THREADS threads per rank (default 1), translucent (alpha 0.1: no ray stops
+//    early) and opaque (alpha 1, falloff 2: most rays stop early), by the relay (exact)
+//    and by IceT's over of bricks marched at once (early termination off); the slowest
+//    rank's time, median over REPS (default 3), and on rank 0 the same march in one
+//    process (RenderChannel), with the largest difference per component from it.
 // Not a Google Benchmark program: each rank is one MPI process and they time together.
 #include <sys/resource.h>
 #include <tiffio.h>
@@ -34,7 +42,10 @@
 #include "cluster/mpi_job.h"
 #include "cluster/rank_marcher.h"
 #include "core/brick_layout.h"
+#include "core/camera.h"
+#include "core/parallel.h"
 #include "core/phantom.h"
+#include "raymarch/render.h"
 #include "render/scene_renderer.h"
 
 using namespace fluoray;
@@ -151,6 +162,64 @@ int main(int argc, char **argv) {
             if (root)
                 std::printf("  %4dx%-4d %9.2f %9.2f %9.1f\n", size, size, tOver * 1e3, tMip * 1e3,
                             double(size) * size / tOver / 1e6);
+        }
+        return 0;
+    }
+
+    // 3. March and combine.
+    if (what == "march") {
+        const int image = argc > 2 ? std::max(16, std::atoi(argv[2])) : 256;
+        reps = argc > 3 ? std::max(1, std::atoi(argv[3])) : 3;
+        SetThreadCount(argc > 4 ? std::max(1, std::atoi(argv[4])) : 1);
+        const glm::ivec3 size(128, 128, 192);
+        Volume v(size, VoxelType::U8);
+        for (int z = 0; z < size.z; ++z)
+            for (int y = 0; y < size.y; ++y)
+                for (int x = 0; x < size.x; ++x) {
+                    const glm::vec3 q = (glm::vec3(x, y, z) + 0.5f) / glm::vec3(size) - 0.5f;
+                    const float blob = std::exp(-10.0f * glm::dot(q, q)) +
+                                       0.6f * std::exp(-40.0f * glm::dot(q - 0.25f, q - 0.25f));
+                    const float n = HashUniform(7, v.Index(x, y, z));
+                    v.SetValue(x, y, z,
+                               std::floor(250.0f * std::min(1.0f, 0.8f * blob + 0.2f * n)));
+                }
+        v.ComputeRange();
+        CameraSettings cs;
+        cs.angles.azimuth = 30.0;
+        cs.angles.elevation = -15.0;
+        const Camera camera = OrbitCamera(v.WorldBounds(), cs, image, image);
+        RankMarcher relay(job, {}, DvrComposite::Relay), over(job, {}, DvrComposite::IceT);
+        if (root)
+            std::printf(
+                "ranks %d, %dx%d, volume 128x128x192 u8: ms (slowest rank, median of %d); "
+                "max |difference| from one process\n",
+                job.Size(), image, image, reps);
+        for (int opaque = 0; opaque < 2; ++opaque) {
+            TransferFunction tf;
+            tf.alpha = opaque ? 1.0f : 0.1f;
+            if (opaque) tf.gamma3d = 2.0f;
+            const MarchSettings ms;
+            ChannelImage one, a, b;
+            double tOne = 0.0;
+            if (root) {
+                const auto t0 = std::chrono::steady_clock::now();
+                for (int r = 0; r < reps; ++r) one = RenderChannel(v, tf, ms, camera);
+                tOne =
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() /
+                    reps;
+            }
+            const double tRelay = Time(job, reps, [&] { a = relay.March(v, tf, ms, camera, {}); });
+            const double tOver = Time(job, reps, [&] { b = over.March(v, tf, ms, camera, {}); });
+            if (!root) continue;
+            auto worst = [&](const ChannelImage &m) {
+                float w = 0.0f;
+                for (size_t i = 0; i < one.image.rgba.size(); ++i)
+                    w = std::max(w, std::fabs(one.image.rgba[i] - m.image.rgba[i]));
+                return w;
+            };
+            std::printf("  %-11s one process %8.1f | relay %8.1f (%.1e) | IceT over %8.1f (%.1e)\n",
+                        opaque ? "opaque" : "translucent", tOne * 1e3, tRelay * 1e3, worst(a),
+                        tOver * 1e3, worst(b));
         }
         return 0;
     }

@@ -1,23 +1,27 @@
 // The marches of a frame split over the ranks of an MPI job (render/channel_marcher.h):
 // the volume cut into one brick per rank (SplitKd, core/brick_layout.h), each rank
-// marching the samples its brick owns on the single-process sample grid, the ranks'
-// images composited with IceT (composite_channel.h) in the camera's visibility order of
-// the bricks. The renderer's 2D passes then run on the composited image; only rank 0's
-// is kept.
+// marching the samples its brick owns on the single-process sample grid (the bricked
+// march, raymarch/brick_march.h), so brick faces leave no seam and no sample is doubled.
+// The renderer's 2D passes then run on the combined image; only rank 0's is kept.
+//
+// How the ranks' marches are combined, by what the march needs:
+// - DVR, depth groups in DVR, and any march with meshes: the rays' states relayed through
+//   the ranks in the camera's visibility order of the bricks (ray_relay.h). Exact: the
+//   single-process image bit for bit, with early ray termination at alpha 0.999, the
+//   depth where alpha passes ½ and the meshes' hits in depth order with the samples
+//   (every rank traces the meshes itself; the rank owning the first sample behind a hit
+//   composites it).
+// - MIP and colour-mapped MIP without meshes: every rank marches its brick at once, from
+//   an empty state, and IceT composites the images (composite_channel.h): exact.
+// - DvrComposite::IceT (for measurement): DVR marched at once from empty states and
+//   composited by IceT's ordered "over", early termination off (a rank cannot know the
+//   alpha in front of its brick): within 1e-5 of one process only where no ray reaches
+//   alpha 0.999, and the depth output is the nearest brick's own; meshes refused.
 //
 // Every rank runs the same frame and so makes the same marches in the same order: the
-// composites meet. A rank whose march fails (out of memory) reports it at the collective
-// status check after the march (MpiJob::CheckAll), so every rank ends with its message.
-//
-// Each rank marches its brick with the bricked march (raymarch/brick_march.h,
-// MarchBrickImage): the samples it owns, at the positions of the single-process march,
-// from an empty ray state, so brick faces leave no seam and no sample is doubled.
-// DVR under MPI marches every ray to its end (no early termination at alpha 0.999): a
-// rank cannot know the alpha in front of its brick. Where one process stops a ray early
-// the composited image differs from it by at most 1 − 0.999 per component.
-// Meshes are not composited across ranks (a mesh hit belongs to the rank whose samples
-// surround it, which the bricked march does not yet hand out): a frame with meshes is
-// refused with that reason.
+// relays and composites meet. A rank whose brick cannot be had or whose march fails (out
+// of memory) reports it at a collective status check (MpiJob::CheckAll), so every rank
+// ends with its message.
 #pragma once
 
 #include <memory>
@@ -45,10 +49,16 @@ class RankVoxels {
     virtual StoredVoxels Stored(const Volume &volume, const VoxelBox &needed);
 };
 
+enum class DvrComposite {
+    Relay,  // exact (ray_relay.h)
+    IceT,   // IceT's ordered "over" of images marched at once, early termination off
+};
+
 class RankMarcher : public ChannelMarcher {
   public:
     // Collective (an IceT context over the job). `voxels` null: the default RankVoxels.
-    explicit RankMarcher(const MpiJob &job, std::shared_ptr<RankVoxels> voxels = {});
+    explicit RankMarcher(const MpiJob &job, std::shared_ptr<RankVoxels> voxels = {},
+                         DvrComposite dvr = DvrComposite::Relay);
 
     ChannelImage March(const Volume &volume, const TransferFunction &tf,
                        const MarchSettings &settings, const Camera &camera,
@@ -59,9 +69,13 @@ class RankMarcher : public ChannelMarcher {
     IceTCompositor &Compositor() { return icet_; }
 
   private:
+    // Whether a march is relayed (exact) rather than marched at once and composited.
+    bool Relayed(bool mip, const SurfaceLayer &surfaces) const;
+
     const MpiJob &job_;
     IceTCompositor icet_;
     std::shared_ptr<RankVoxels> voxels_;
+    DvrComposite dvr_;
 };
 
 }  // namespace fluoray::cluster

@@ -24,6 +24,11 @@ bool EmptyRoi(const ROI &r) {
     return r.x1 <= r.x0 || r.y1 <= r.y0;
 }
 
+// `rect` within `limit` (an empty limit: no limit).
+ROI Limited(const ROI &rect, const ROI &limit) {
+    return limit.All() ? rect : Intersect(rect, limit);
+}
+
 void CheckBrick(const Volume &volumeShape, const Volume &stored, const VoxelBox &owned,
                 const VoxelBox &storedBox) {
     const glm::ivec3 size = volumeShape.size;
@@ -52,12 +57,14 @@ bool BrickSeen(const MarchContext &ctx, const VoxelBox &owned) {
 
 template <typename T>
 void MarchBrickTyped(const MarchContext &full, const Volume &stored, const VoxelBox &owned,
-                     const VoxelBox &storedBox, RayStateImage *state, BrickStart start) {
+                     const VoxelBox &storedBox, RayStateImage *state, BrickStart start,
+                     const ROI &limit) {
     const glm::ivec3 size = full.volume->size;
     const VoxelGrid<T> grid(stored, storedBox.lo, size);
     const OwnedRegion region = OwnedRegionOf(owned, size);
     const Camera &camera = full.camera;
-    const ROI rect = BrickPixels(camera, owned, size, glm::dvec3(full.volume->spacing));
+    const ROI rect =
+        Limited(BrickPixels(camera, owned, size, glm::dvec3(full.volume->spacing)), limit);
     const bool dvr = full.settings.mode == RenderMode::Dvr;
     ParallelForTiles(camera.width, camera.height, kTileSize, [&](ROI tile) {
         const ROI t = Intersect(tile, rect);
@@ -198,21 +205,23 @@ ROI BrickPixels(const Camera &camera, const VoxelBox &owned, glm::ivec3 volumeSi
 }
 
 void MarchBrick(const MarchContext &full, const Volume &stored, const VoxelBox &owned,
-                const VoxelBox &storedBox, RayStateImage *state, BrickStart start) {
+                const VoxelBox &storedBox, RayStateImage *state, BrickStart start,
+                const ROI &limit) {
     CheckBrick(*full.volume, stored, owned, storedBox);
     switch (stored.type) {
         case VoxelType::U8:
-            return MarchBrickTyped<uint8_t>(full, stored, owned, storedBox, state, start);
+            return MarchBrickTyped<uint8_t>(full, stored, owned, storedBox, state, start, limit);
         case VoxelType::U16:
-            return MarchBrickTyped<uint16_t>(full, stored, owned, storedBox, state, start);
+            return MarchBrickTyped<uint16_t>(full, stored, owned, storedBox, state, start, limit);
         case VoxelType::F32:
-            return MarchBrickTyped<float>(full, stored, owned, storedBox, state, start);
+            return MarchBrickTyped<float>(full, stored, owned, storedBox, state, start, limit);
     }
 }
 
 void MarchBrickGroup(const std::vector<MarchContext> &full,
                      const std::vector<const Volume *> &stored, const VoxelBox &owned,
-                     const VoxelBox &storedBox, RayStateImage *state, BrickStart start) {
+                     const VoxelBox &storedBox, RayStateImage *state, BrickStart start,
+                     const ROI &limit) {
     if (full.empty() || stored.size() != full.size())
         throw Error("bricked depth group: " + std::to_string(stored.size()) + " bricks for " +
                     std::to_string(full.size()) + " channels");
@@ -225,7 +234,8 @@ void MarchBrickGroup(const std::vector<MarchContext> &full,
     const glm::ivec3 size = c0.volume->size;
     const OwnedRegion region = OwnedRegionOf(owned, size);
     const Camera &camera = c0.camera;
-    const ROI rect = BrickPixels(camera, owned, size, glm::dvec3(c0.volume->spacing));
+    const ROI rect =
+        Limited(BrickPixels(camera, owned, size, glm::dvec3(c0.volume->spacing)), limit);
     ParallelForTiles(camera.width, camera.height, kTileSize, [&](ROI tile) {
         const ROI t = Intersect(tile, rect);
         for (int y = t.y0; y < t.y1; ++y)

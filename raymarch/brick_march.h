@@ -74,17 +74,18 @@ ROI BrickPixels(const Camera &camera, const VoxelBox &owned, glm::ivec3 volumeSi
                 glm::dvec3 spacing);
 
 // Marches the samples `owned` owns of every ray of full.camera, reading `stored` (the
-// voxels of storedBox ⊇ WithGhost(owned), of full.volume's type), into *state.
+// voxels of storedBox ⊇ WithGhost(owned), of full.volume's type), into *state. `limit`:
+// only the pixels of this rectangle (an empty ROI: every pixel), e.g. a strip of rows.
 void MarchBrick(const MarchContext &full, const Volume &stored, const VoxelBox &owned,
                 const VoxelBox &storedBox, RayStateImage *state,
-                BrickStart start = BrickStart::Continue);
+                BrickStart start = BrickStart::Continue, const ROI &limit = {});
 
 // A depth group's brick: stored[i] holds channel i's voxels of storedBox (contexts from
 // CommitBrickGroup).
 void MarchBrickGroup(const std::vector<MarchContext> &full,
                      const std::vector<const Volume *> &stored, const VoxelBox &owned,
                      const VoxelBox &storedBox, RayStateImage *state,
-                     BrickStart start = BrickStart::Continue);
+                     BrickStart start = BrickStart::Continue, const ROI &limit = {});
 
 // The depth group's contexts as RenderDepthGroup commits them (CommitDepthGroup, and the
 // shadow's surface depth asked of every channel when one asks it).

@@ -1,6 +1,7 @@
 // `mpirun -np K fluoray render FILE`: the bricks composited across K ranks give the
-// single-process image (DVR within 1e-5 per component, MIP exactly); a rank that cannot
-// read its brick ends the job, non-zero, with its message, and never hangs.
+// single-process image (DVR, MIP and meshes exactly; the bar for DVR is 1e-5 per
+// component); a rank that cannot read its brick ends the job, non-zero, with its message,
+// and never hangs.
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -70,7 +71,44 @@ class CliRender : public testing::Test {
 };
 
 TEST_F(CliRender, DvrAcrossRanksEqualsOneProcess) {
-    Compare("", 1e-5f);
+    Compare("", 0.0f);
+}
+
+// A translucent sphere through the middle of the volume (every brick face), read by every
+// rank from the OBJ file.
+TEST_F(CliRender, MeshAcrossRanksIsExact) {
+    // The in-process tests (RanksMarch.MeshesAreExact) cover every rank count.
+    if (TestRanks() != 3) GTEST_SKIP() << "run at 3 ranks";
+    const std::string obj = dir_ / "ball.obj";
+    FILE *f = std::fopen(obj.c_str(), "w");
+    ASSERT_TRUE(f);
+    const int n = 12;
+    const double pi = 3.14159265358979323846;
+    for (int i = 0; i <= n; ++i)
+        for (int j = 0; j < 2 * n; ++j) {
+            const double th = pi * i / n, ph = pi * j / n;
+            std::fprintf(f, "v %g %g %g\n", 12.0 + 7.0 * std::sin(th) * std::cos(ph),
+                         10.0 + 7.0 * std::sin(th) * std::sin(ph), 16.0 + 7.0 * std::cos(th));
+        }
+    auto vertex = [&](int i, int j) { return 1 + i * 2 * n + (j % (2 * n)); };
+    for (int i = 0; i < n; ++i)  // no triangle with two corners on a pole
+        for (int j = 0; j < 2 * n; ++j) {
+            if (i + 1 < n)
+                std::fprintf(f, "f %d %d %d\n", vertex(i, j), vertex(i + 1, j),
+                             vertex(i + 1, j + 1));
+            if (i > 0)
+                std::fprintf(f, "f %d %d %d\n", vertex(i, j), vertex(i + 1, j + 1),
+                             vertex(i, j + 1));
+        }
+    std::fclose(f);
+    Compare("--mesh " + obj, 0.0f);
+    std::string out;
+    ASSERT_EQ(
+        RunFluoray("render " + file_ + " --size 24x20 --alpha 0.3 -o " + dir_ / "plain.exr", &out),
+        0)
+        << out;
+    EXPECT_NE(ReadImage(dir_ / "one.exr").rgba, ReadImage(dir_ / "plain.exr").rgba)
+        << "the mesh is not in the picture";
 }
 
 TEST_F(CliRender, MipAcrossRanksIsExact) {
