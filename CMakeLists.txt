@@ -21,6 +21,12 @@ option(FLUORAY_BUILD_PYTHON "Build the Python module (pybind11, for /usr/bin/pyt
 # cluster/: `mpirun -np N fluoray movie|render` (Open MPI, IceT from Debian's paraview).
 # scripts/setup.sh turns it on; without it fluoray is the single-process program.
 option(FLUORAY_MPI "Build cluster/ (MPI frames across ranks, IceT brick compositing)" OFF)
+# The libraries of another build tree (a folder holding libfluoray_<module>.a), linked
+# instead of compiled: scripts/setup.sh's fuzz compile check builds only the libFuzzer
+# targets with clang and links them to the Release build's libraries (GCC and clang share
+# libstdc++), rather than compiling the whole renderer a third time.
+set(FLUORAY_PREBUILT_LIBS "" CACHE PATH
+    "Link the modules from this build folder instead of compiling them (fuzz check only)")
 set(FLUORAY_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
     "Real microscopy files used by tests when present (skipped when absent)")
 set(FLUORAY_REFERENCE_DIR "${CMAKE_SOURCE_DIR}/../shared/reference" CACHE PATH
@@ -80,7 +86,13 @@ pkg_check_modules(JXR REQUIRED IMPORTED_TARGET libjxr)
 function(fluoray_module name)
   cmake_parse_arguments(M "" "" "DEPS" ${ARGN})
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${name}/*.cpp)
-  if(srcs)
+  if(srcs AND FLUORAY_PREBUILT_LIBS)
+    add_library(fluoray_${name} STATIC IMPORTED GLOBAL)
+    set_target_properties(fluoray_${name} PROPERTIES
+      IMPORTED_LOCATION ${FLUORAY_PREBUILT_LIBS}/libfluoray_${name}.a)
+    target_include_directories(fluoray_${name} INTERFACE ${CMAKE_SOURCE_DIR})
+    target_link_libraries(fluoray_${name} INTERFACE ${M_DEPS})
+  elseif(srcs)
     add_library(fluoray_${name} STATIC ${srcs})
     target_include_directories(fluoray_${name} PUBLIC ${CMAKE_SOURCE_DIR})
     target_link_libraries(fluoray_${name} PUBLIC ${M_DEPS})
@@ -97,7 +109,11 @@ fluoray_module(io DEPS fluoray_core TIFF::TIFF PNG::PNG ZLIB::ZLIB OpenEXR::Open
                PkgConfig::BLOSC PkgConfig::HDF5)
 # jxrlib (JPEG XR subblocks of CZI) privately: its compile definitions (-D__ANSI__) and
 # its min/max macros stay out of the modules that include io/ headers.
-target_link_libraries(fluoray_io PRIVATE PkgConfig::JXR)
+if(FLUORAY_PREBUILT_LIBS)
+  target_link_libraries(fluoray_io INTERFACE PkgConfig::JXR)
+else()
+  target_link_libraries(fluoray_io PRIVATE PkgConfig::JXR)
+endif()
 fluoray_module(imagespace DEPS fluoray_core)
 fluoray_module(raymarch DEPS fluoray_core embree hwy::hwy)
 # render/ drives raymarch/ and imagespace/ (which never see each other): a frame from a
@@ -114,15 +130,17 @@ fluoray_module(api DEPS fluoray_render fluoray_io nlohmann_json::nlohmann_json)
 # serve/: fluoray serve's request handling, sessions, render queue and HTTP binding; the
 # viewer's files (serve/viewer/) compiled in.
 fluoray_module(serve DEPS fluoray_api PkgConfig::HTTPLIB JPEG::JPEG PNG::PNG)
-file(GLOB viewer_files CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/serve/viewer/*)
-string(REPLACE ";" "|" viewer_list "${viewer_files}")
-add_custom_command(
-  OUTPUT ${CMAKE_BINARY_DIR}/serve_assets.cpp
-  COMMAND ${CMAKE_COMMAND} "-DFILES=${viewer_list}" -DOUTPUT=${CMAKE_BINARY_DIR}/serve_assets.cpp
-          -P ${CMAKE_SOURCE_DIR}/serve/embed_assets.cmake
-  DEPENDS ${viewer_files} ${CMAKE_SOURCE_DIR}/serve/embed_assets.cmake
-  COMMENT "Embedding the viewer's files" VERBATIM)
-target_sources(fluoray_serve PRIVATE ${CMAKE_BINARY_DIR}/serve_assets.cpp)
+if(NOT FLUORAY_PREBUILT_LIBS)
+  file(GLOB viewer_files CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/serve/viewer/*)
+  string(REPLACE ";" "|" viewer_list "${viewer_files}")
+  add_custom_command(
+    OUTPUT ${CMAKE_BINARY_DIR}/serve_assets.cpp
+    COMMAND ${CMAKE_COMMAND} "-DFILES=${viewer_list}" -DOUTPUT=${CMAKE_BINARY_DIR}/serve_assets.cpp
+            -P ${CMAKE_SOURCE_DIR}/serve/embed_assets.cmake
+    DEPENDS ${viewer_files} ${CMAKE_SOURCE_DIR}/serve/embed_assets.cmake
+    COMMENT "Embedding the viewer's files" VERBATIM)
+  target_sources(fluoray_serve PRIVATE ${CMAKE_BINARY_DIR}/serve_assets.cpp)
+endif()
 
 # cluster/: the only code that includes mpi.h or IceT's headers. IceT is the copy inside
 # Debian's paraview (libvtkIceTCore, libvtkIceTMPI: plain icet* symbols, built against
@@ -142,13 +160,21 @@ if(FLUORAY_MPI)
                         ${ICET_CORE_LIBRARY})
 endif()
 
-file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.cpp)
-add_executable(fluoray ${cli_srcs})
-target_link_libraries(fluoray PRIVATE fluoray_api fluoray_serve CLI11::CLI11
-                      nlohmann_json::nlohmann_json)
-if(FLUORAY_MPI)
-  target_link_libraries(fluoray PRIVATE fluoray_cluster)
-  target_compile_definitions(fluoray PRIVATE FLUORAY_WITH_MPI=1)
+if(FLUORAY_PREBUILT_LIBS)
+  # Linking another tree's libraries builds nothing but the fuzz targets.
+  if(FLUORAY_BUILD_TESTS OR FLUORAY_BUILD_BENCH OR FLUORAY_BUILD_PYTHON OR FLUORAY_MPI)
+    message(FATAL_ERROR "FLUORAY_PREBUILT_LIBS builds the fuzz targets only: set "
+            "FLUORAY_BUILD_TESTS, _BENCH, _PYTHON and FLUORAY_MPI OFF")
+  endif()
+else()
+  file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.cpp)
+  add_executable(fluoray ${cli_srcs})
+  target_link_libraries(fluoray PRIVATE fluoray_api fluoray_serve CLI11::CLI11
+                        nlohmann_json::nlohmann_json)
+  if(FLUORAY_MPI)
+    target_link_libraries(fluoray PRIVATE fluoray_cluster)
+    target_compile_definitions(fluoray PRIVATE FLUORAY_WITH_MPI=1)
+  endif()
 endif()
 
 if(FLUORAY_BUILD_TESTS)

@@ -78,13 +78,14 @@ build_asan() {
 }
 
 # The libFuzzer targets (tests/fuzz/*_fuzz.cpp), compiled and linked with clang, then run
-# once over their kept corpus (-runs=0): a check that they build, not fuzzing. core/ and
-# io/ unoptimised and uninstrumented: only the targets' own files see -fsanitize=fuzzer.
+# once over their kept corpus (-runs=0): a check that they build, not fuzzing. Only the
+# targets' own files are compiled (with -fsanitize=fuzzer); they link the Release build's
+# libraries (FLUORAY_PREBUILT_LIBS), so this runs after build_release.
 build_fuzz_check() {
   cmake -S . -B build-fuzz-check -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-O0 \
         -DCMAKE_C_FLAGS_DEBUG=-O0 -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
         -DFLUORAY_BUILD_FUZZ=ON -DFLUORAY_BUILD_TESTS=OFF -DFLUORAY_BUILD_BENCH=OFF \
-        -DFLUORAY_BUILD_PYTHON=OFF
+        -DFLUORAY_BUILD_PYTHON=OFF -DFLUORAY_PREBUILT_LIBS="$(pwd)/build"
   cmake --build build-fuzz-check -j "$(jobs)" --target fuzz_targets
   for f in tests/fuzz/*_fuzz.cpp; do
     local t; t="$(basename "$f" .cpp)"
