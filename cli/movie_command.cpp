@@ -3,7 +3,8 @@
 // ffmpeg. The plan and the loop are api/movie.h's; this file turns flags into them,
 // shows progress, and makes Ctrl-C stop after the current frame (a second one kills).
 // Under mpirun (a build with FLUORAY_MPI) the ranks share the frames (cluster/frame_counter.h)
-// and rank 0 alone reports.
+// and rank 0 alone reports; with --bricks every rank draws every frame from its brick of
+// the volume and rank 0 writes (cluster/brick_movie.h).
 #include <signal.h>
 
 #include <csignal>
@@ -20,6 +21,7 @@
 #include "core/error.h"
 #include "core/parallel.h"
 #ifdef FLUORAY_WITH_MPI
+#include "cluster/brick_movie.h"
 #include "cluster/frame_counter.h"
 #include "cluster/mpi_job.h"
 #endif
@@ -47,6 +49,7 @@ struct MovieFlags {
     bool perFrameRange = false;
     bool noReadAhead = false;
     int stopAfter = 0;
+    bool bricks = false;
 };
 
 // SIGINT sets gInterrupted while alive; the previous handler comes back after.
@@ -126,6 +129,10 @@ void AddMovieCommand(CLI::App &app) {
     cmd->add_option("--stop-after", mo->stopAfter,
                     "Stop after writing this many frames, as Ctrl-C would (then --resume)")
         ->check(CLI::Range(1, 1 << 30));
+    cmd->add_flag("--bricks", mo->bricks,
+                  "Across MPI ranks: split each frame's volume into one brick per rank (every "
+                  "rank draws every frame from its brick, rank 0 writes) instead of handing "
+                  "whole frames to the ranks; for a volume too large for one node");
     AddRenderFlags(cmd, *opt, /*withOutput=*/false);
     auto read = std::make_shared<ReadFlags>();
     AddReadFlags(cmd, *read);
@@ -143,6 +150,59 @@ void AddMovieCommand(CLI::App &app) {
         output.stopAfter = mo->stopAfter;
         CheckMovieOutput(output);
         const RenderOptions options = RenderOptionsFromFlags(*opt);
+#ifdef FLUORAY_WITH_MPI
+        // One volume split into bricks across the ranks: every rank draws every frame.
+        const cluster::MpiJob *bricksJob = cluster::CurrentJob();
+        if (mo->bricks && bricksJob && bricksJob->Size() > 1) {
+            if (cmd->count("--auto-contrast"))
+                throw Error(
+                    "--auto-contrast: needs every voxel in one process; not with --bricks "
+                    "(fit the thresholds once, then pass --low and --offset)");
+            auto bricks = std::make_shared<cluster::RankBrickProvider>(*bricksJob,
+                                                                       ReadOptionsFromFlags(*read));
+            std::vector<Keyframe> keys;
+            Scene base = SceneFromInput(*input, *bricks, *opt, *cmd, &keys);
+            const int timePoints = MovieTimePoints(base, *bricks);
+            MovieSpec spec;
+            spec.frames = mo->frames;
+            ParseEasing(mo->easing, &spec.easing);
+            if (cmd->count("--rotate"))
+                spec.rotation = ParseRotation(mo->rotate.empty() ? "y:360" : mo->rotate);
+            if (!mo->time.empty()) spec.timePoints = ParseTimePoints(mo->time, timePoints);
+            const std::vector<Scene> plan = PlanMovie(base, keys, spec, timePoints);
+            cluster::RankMarcher marcher(*bricksJob, bricks);
+            const bool root = bricksJob->Rank() == 0;
+            InterruptScope interrupts;
+            Progress progress(int(plan.size()));
+            MovieStats st;
+            try {
+                st = cluster::WriteBrickMovie(*bricksJob, plan, *bricks, marcher, output, options,
+                                              [&](const MovieProgress &p) {
+                                                  if (!p.warning.empty()) {
+                                                      progress.Finish();
+                                                      std::fprintf(stderr, "fluoray: %s\n",
+                                                                   p.warning.c_str());
+                                                  }
+                                                  progress.Update(p.done, p.resumed, p.what);
+                                                  return !gInterrupted;
+                                              });
+            } catch (...) {
+                if (root) progress.Finish();
+                throw;
+            }
+            if (!root) return;
+            progress.Finish();
+            PrintSummary(st, output.path);
+            if (st.stopped && !gInterrupted)
+                std::printf("stopped after %d frames (--stop-after); --resume continues\n",
+                            st.written);
+            if (gInterrupted)
+                throw Error("interrupted after " + std::to_string(st.written) +
+                            " frames; every written frame is whole: run again with --resume to "
+                            "continue");
+            return;
+        }
+#endif
         const uint64_t budget =
             mo->cacheMb >= 0.0 ? uint64_t(mo->cacheMb * 1048576.0) : DefaultCacheBytes();
         LazyProvider provider(budget, !mo->noReadAhead, ReadOptionsFromFlags(*read));

@@ -1,5 +1,6 @@
 #include "cluster/brick_provider.h"
 
+#include <algorithm>
 #include <new>
 
 #include "api/volume_ref.h"
@@ -19,7 +20,17 @@ const Volume &RankBrickProvider::Get(const VolumeRef &ref, int frameIn) {
     CheckVolumeRef(ref, frame, info.channels, info.frames);
     const auto key = std::make_tuple(ref.file, ref.channel, frame);
     auto it = entries_.find(key);
-    if (it != entries_.end()) return it->second->shape;
+    if (it != entries_.end()) {
+        it->second->used = true;
+        return it->second->shape;
+    }
+    // A movie's reference time point first (every rank asks in the same order).
+    const Volume *reference = nullptr;
+    if (fixedFrame_ >= 0 && frame != fixedFrame_) {
+        VolumeRef at = ref;
+        at.frame = fixedFrame_;
+        reference = &Get(at, fixedFrame_);
+    }
 
     // 1. This rank's brick, read; a failure on any rank stops every rank here.
     auto entry = std::make_unique<Entry>();
@@ -52,6 +63,12 @@ const Volume &RankBrickProvider::Get(const VolumeRef &ref, int frameIn) {
         }
         header.rangeKnown = true;
     }
+    if (reference) {
+        if (header.type == VoxelType::U16)
+            header.headerMax = std::max(header.headerMax, MaxValue(*reference));
+        if (header.type == VoxelType::F32 && !header.rangeGiven)
+            header.rangeMin = reference->rangeMin, header.rangeMax = reference->rangeMax;
+    }
     if (ref.spacing != glm::dvec3(0.0)) header.spacing = ref.spacing;
     entry->shape = ShapeOnly(header);
     ApplyRange(header, &entry->stored);
@@ -70,6 +87,14 @@ StoredVoxels RankBrickProvider::Stored(const Volume &volume, const VoxelBox &nee
             return {&e->stored, e->storedBox};
         }
     return RankVoxels::Stored(volume, needed);
+}
+
+void RankBrickProvider::EndFrame() {
+    for (auto it = entries_.begin(); it != entries_.end();) {
+        const bool keep = it->second->used || std::get<2>(it->first) == fixedFrame_;
+        it->second->used = false;
+        it = keep ? std::next(it) : entries_.erase(it);
+    }
 }
 
 size_t RankBrickProvider::BrickBytes() const {

@@ -36,6 +36,15 @@ class RankBrickProvider : public VolumeProvider, public RankVoxels {
 
     StoredVoxels Stored(const Volume &volume, const VoxelBox &needed) override;
 
+    // Movies (brick_movie.h): every time point's value range fixed from time point
+    // `frame`'s, as one process fixes a movie's from its first (LazyDataset::FixRange:
+    // u16 maxima at least the reference's, f32 ranges the reference's unless given). The
+    // reference's bricks are read (collectively) before any other time point's.
+    void FixRanges(int frame) { fixedFrame_ = frame; }
+    // Drops the bricks no Get asked for since the last EndFrame (a movie's earlier time
+    // points), keeping the reference time point's. Not collective.
+    void EndFrame();
+
     // Bytes of voxels this rank holds (its bricks and ghosts), for the benchmark.
     size_t BrickBytes() const;
 
@@ -44,11 +53,13 @@ class RankBrickProvider : public VolumeProvider, public RankVoxels {
         Volume shape;  // the whole volume, no voxels: what the renderer sees
         Volume stored;
         VoxelBox storedBox;
+        bool used = true;  // asked for since the last EndFrame
     };
     const MpiJob &job_;
     ReadOptions options_;
     LazyProvider headers_;  // headers and meshes; its voxels are never read
     std::map<std::tuple<std::string, int, int>, std::unique_ptr<Entry>> entries_;
+    int fixedFrame_ = -1;  // FixRanges; -1: each time point its own range
 };
 
 }  // namespace fluoray::cluster
