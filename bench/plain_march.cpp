@@ -23,7 +23,7 @@ double PlainMipU16Kernel(const Volume &volume, const PlainRays &rays, size_t beg
     const size_t N = hn::Lanes(df);
     const glm::ivec3 s = volume.size;
     const Fetch<uint16_t> fetch =
-        MakeFetch<uint16_t>(volume.bytes.data(), s.x, volume.bytes.size());
+        MakeFetch<uint16_t>(volume.bytes.data(), s, volume.bytes.size(), false);
     const VF hiX = hn::Set(df, float(s.x - 1)), hiY = hn::Set(df, float(s.y - 1)),
              hiZ = hn::Set(df, float(s.z - 1));
     const VI maxX = hn::Set(di, s.x - 2), maxY = hn::Set(di, s.y - 2), maxZ = hn::Set(di, s.z - 2);

@@ -46,8 +46,8 @@ struct FastMarchOptions {
 // False for what the fast marcher leaves to the reference: solid mode in DVR (every
 // sample is opaque there, so a ray stops at its first sample and nothing is gained),
 // DVR with the colour map as transfer function (MarchSettings::colormapDvr), mesh
-// surfaces in the MIP modes, empty volumes and volumes the 32-bit gathers do not reach
-// (raymarch/simd_sample.h: over 4 GiB of u8 or u16, over 2^32 floats).
+// surfaces in the MIP modes, empty volumes and volumes of more than 2^32 rows
+// (raymarch/simd_sample.h; volumes of any size in bytes are taken).
 bool FastMarchSupports(const Volume &volume, const TransferFunction &tf,
                        const MarchSettings &settings, bool surfaces = false);
 

@@ -132,6 +132,7 @@ struct Constants {
     // smallest normal; v < vClampHi keeps v/m below u by the margin (the curve's plateau,
     // where PowF is not monotone).
     VF vSafe, vClampHi;
+    bool wide;  // the volume is read through 64-bit offsets (UseWideOffsets)
 };
 
 // Channel ch's constants (depth groups: ch > 0 from groupMarch/groupView).
@@ -173,6 +174,7 @@ Constants MakeConstants(const PacketFrame &f, int ch) {
         df, tf.e > 0.0f ? tf.offset * std::max(tf.tMin * (1.0f + m), std::exp2(-120.0f / tf.e))
                         : kInfinity);
     c.vClampHi = hn::Set(df, tf.offset * tf.tMax / (1.0f + m));
+    c.wide = UseWideOffsets(view);
     return c;
 }
 
@@ -306,7 +308,8 @@ struct Packet {
           withHits(frame.surfaces != nullptr),
           defer(!kDvr && monotone && !wantSurface && tf.p == 1.0f && tf.k == 1.0f && tf.colorByT &&
                 tf.e >= 0.1f && tf.e <= 100.0f),
-          fetch(MakeFetch<T>(frame.view.data, frame.view.size.x, frame.view.bytes)),
+          fetch(
+              MakeFetch<T>(frame.view.data, frame.view.size, frame.view.bytes, constants[0].wide)),
           half(hn::Set(DF(), 0.5f)),
           one(hn::Set(DF(), 1.0f)),
           inf(hn::Set(DF(), std::numeric_limits<float>::infinity())),
@@ -623,8 +626,8 @@ struct Packet {
                 CompositeDvr(c, *f.march, fetch, x, px, py, pz, here, liveF);
                 // Depth groups: the other channels at the same position, in list order.
                 for (int ch = 1; ch < f.channels; ++ch) {
-                    const Fetch<T> more = MakeFetch<T>(f.groupView[ch].data, f.groupView[ch].size.x,
-                                                       f.groupView[ch].bytes);
+                    const Fetch<T> more = MakeFetch<T>(f.groupView[ch].data, f.groupView[ch].size,
+                                                       f.groupView[ch].bytes, cs[ch].wide);
                     const VF raw =
                         linear ? SampleLinearVec(more, qx, qy, qz, ix, iy, iz, c.strideY, c.strideZ)
                                : SampleNearestVec(more, px, py, pz, c.nearMaxX, c.nearMaxY,

@@ -5,6 +5,7 @@
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 #include <hwy/highway.h>
 
+#include <atomic>
 #include <cstdint>
 
 #include "raymarch/simd_sample.h"
@@ -30,13 +31,30 @@ const char *SimdTargetName() {
     return HWY_DYNAMIC_DISPATCH(TargetName)();
 }
 
+namespace {
+std::atomic<bool> forceWide{false};
+
+// Units a 32-bit unsigned offset counts: u8 and u16 bytes, float elements.
+uint64_t OffsetUnits(const VoxelView &view) {
+    return view.type == VoxelType::F32 ? view.bytes / 4 : view.bytes;
+}
+}  // namespace
+
 bool SimdSampleSupports(const VoxelView &view) {
-    // Offsets and indices are unsigned 32-bit (voxel_fetch-inl.h): u8 and u16 bytes, float
-    // elements. A volume of under 4 bytes has no 32-bit word to load.
+    // A volume of under 4 bytes has no 32-bit word to load; the 64-bit addressing forms a
+    // voxel's row (iz·ny + iy) in 32 bits.
     const uint64_t limit = uint64_t(1) << 32;
-    const uint64_t units = view.type == VoxelType::F32 ? view.bytes / 4 : view.bytes;
     return view.size.x >= 1 && view.size.y >= 1 && view.size.z >= 1 && view.bytes >= 4 &&
-           units <= limit;
+           uint64_t(view.size.y) * uint64_t(view.size.z) <= limit;
+}
+
+bool UseWideOffsets(const VoxelView &view) {
+    if (view.bytes < 8) return false;  // (an 8-byte load; such a volume is far below 4 GiB)
+    return OffsetUnits(view) > (uint64_t(1) << 32) || forceWide.load(std::memory_order_relaxed);
+}
+
+void ForceWideOffsetsForTest(bool force) {
+    forceWide.store(force);
 }
 
 }  // namespace fluoray

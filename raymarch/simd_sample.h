@@ -25,9 +25,18 @@ struct VoxelView {
     Interpolation interpolation = Interpolation::Linear;
 };
 
-// The kernels take any shape of at least 4 bytes whose voxels a 32-bit unsigned offset
-// reaches (raymarch/voxel_fetch-inl.h): up to 4 GiB of u8 or u16, 2^32 floats.
+// The kernels take any volume of at least 4 bytes whose rows (ny·nz) number at most 2^32.
+// Voxels a 32-bit unsigned offset reaches (up to 4 GiB of u8 or u16, 2^32 floats) are
+// read through 32-bit offsets, larger volumes through 64-bit ones
+// (raymarch/voxel_fetch-inl.h); the samples are the same.
 bool SimdSampleSupports(const VoxelView &view);
+
+// True where the kernels read the volume through 64-bit offsets: past the 32-bit reach, or
+// on any volume of at least 8 bytes while ForceWideOffsetsForTest(true) holds.
+bool UseWideOffsets(const VoxelView &view);
+
+// Tests: the 64-bit offsets on small volumes too (process-wide; false restores the rule).
+void ForceWideOffsetsForTest(bool force);
 
 // The instruction set the dispatcher picked (for benchmark names), e.g. "AVX3".
 const char *SimdTargetName();

@@ -159,8 +159,11 @@ Image ToneMapped(const RenderOptions &options, const std::string &draw, Image im
     return toned;
 }
 
-Image Combine(GroupMode mode, const Image &front, const Image &back) {
-    return mode == GroupMode::Layered ? Over(front, back) : Add(front, back);
+// *back = front over (or plus) *back, in place: one pass, no new image.
+void CombineInto(GroupMode mode, const Image &front, Image *back) {
+    const bool same =
+        mode == GroupMode::Layered ? Over(*back, front, *back) : Add(*back, front, *back);
+    if (!same) throw Error("layer images differ in size");
 }
 
 int FrameOf(const Scene &scene, const Channel &ch) {
@@ -284,7 +287,7 @@ Image RenderGroup(const Scene &scene, const RenderOptions &options, const FrameS
             g.tone));
     }
     Image result = std::move(images.back());
-    for (size_t i = images.size() - 1; i-- > 0;) result = Combine(g.mode, images[i], result);
+    for (size_t i = images.size() - 1; i-- > 0;) CombineInto(g.mode, images[i], &result);
     EmitColour(options.stages, layer + ".group", result);
     return result;
 }
@@ -399,7 +402,7 @@ Image RenderScene(const Scene &sceneIn, VolumeProvider &volumes, const RenderOpt
         } else {
             combined = std::move(groups.back());
             for (size_t i = groups.size() - 1; i-- > 0;)
-                combined = Combine(scene.mode, groups[i], combined);
+                CombineInto(scene.mode, groups[i], &combined);
         }
     }
     EmitColour(options.stages, "view.combined", combined);

@@ -283,6 +283,122 @@ TEST(FastMarch, PacketsOnEverySimdTargetSameAsReference) {
         }
 }
 
+namespace {
+
+// Every packet read through the 64-bit offsets while it lives (ForceWideOffsetsForTest).
+struct WideOffsetsForced {
+    WideOffsetsForced() { ForceWideOffsetsForTest(true); }
+    ~WideOffsetsForced() { ForceWideOffsetsForTest(false); }
+};
+
+}  // namespace
+
+TEST(FastMarch, WideOffsetsAreUsedPastThe32BitReach) {
+    // No voxels behind these views: only the rule. u8 and u16 are addressed by byte, float
+    // by element; 32-bit offsets reach 2^32 of them.
+    const uint64_t g4 = uint64_t(1) << 32;
+    auto view = [](VoxelType type, glm::ivec3 size, uint64_t bytes) {
+        VoxelView v;
+        v.type = type, v.size = size, v.bytes = size_t(bytes);
+        return v;
+    };
+    EXPECT_FALSE(UseWideOffsets(view(VoxelType::U16, {1024, 1024, 2048}, g4)));
+    EXPECT_TRUE(UseWideOffsets(view(VoxelType::U16, {1024, 1024, 2049}, g4 + 2 * 1024 * 1024)));
+    EXPECT_FALSE(UseWideOffsets(view(VoxelType::U8, {1024, 1024, 4096}, g4)));
+    EXPECT_TRUE(UseWideOffsets(view(VoxelType::U8, {1024, 1024, 4097}, g4 + 1024 * 1024)));
+    EXPECT_FALSE(UseWideOffsets(view(VoxelType::F32, {1024, 1024, 4096}, 4 * g4)));
+    EXPECT_TRUE(UseWideOffsets(view(VoxelType::F32, {1024, 1024, 4097}, 4 * g4 + (4 << 20))));
+    // Every size is taken, up to 2^32 rows (ny·nz).
+    EXPECT_TRUE(SimdSampleSupports(view(VoxelType::U16, {16, 65536, 65536}, 16 * 2 * g4)));
+    EXPECT_FALSE(SimdSampleSupports(view(VoxelType::U8, {1, 65536, 65537}, 65536ull * 65537)));
+    EXPECT_FALSE(UseWideOffsets(view(VoxelType::U8, {37, 30, 21}, 37 * 30 * 21)));
+    {
+        WideOffsetsForced forced;
+        EXPECT_TRUE(UseWideOffsets(view(VoxelType::U8, {37, 30, 21}, 37 * 30 * 21)));
+        EXPECT_FALSE(UseWideOffsets(view(VoxelType::U8, {7, 1, 1}, 7)));  // no 8-byte load
+    }
+    EXPECT_FALSE(UseWideOffsets(view(VoxelType::U8, {37, 30, 21}, 37 * 30 * 21)));
+}
+
+TEST(FastMarch, WideOffsetsGiveTheReferenceImage) {
+    // The 64-bit addressing that volumes past 4 GiB take, forced on small volumes: every
+    // scene, voxel type and interpolation (a few scenes on every SIMD target), axes of one
+    // voxel, and a depth group, bit for bit against the reference. The phantom's last
+    // voxels are read (clamped samples at the far faces), so the loads held back from the
+    // end are too; the sanitizer build checks that none reads past the data.
+    WideOffsetsForced forced;
+    for (VoxelType type : {VoxelType::U8, VoxelType::U16, VoxelType::F32}) {
+        const Volume vol = TestVolume(type);
+        for (const Scene &sc : Scenes())
+            for (Interpolation interp : {Interpolation::Linear, Interpolation::Nearest}) {
+                MarchSettings ms = sc.ms;
+                ms.interpolation = interp;
+                const Camera cam = TestCamera(vol, Projection::Perspective);
+                ms.reference = true;
+                const ChannelImage ref = RenderChannel(vol, sc.tf, ms, cam);
+                ms.reference = false;
+                const std::string what =
+                    sc.name + " " + VoxelTypeName(type) + " " + InterpolationName(interp);
+                auto check = [&] {
+                    FastMarchStats stats;
+                    FastMarchOptions fo;
+                    fo.stats = &stats;
+                    EXPECT_TRUE(BitIdentical(ref, RenderChannelFast(vol, sc.tf, ms, cam, fo)))
+                        << what;
+                    if (sc.name.find("solid") == std::string::npos)
+                        EXPECT_GT(stats.runs, 0u) << what;  // the packets ran
+                };
+                const bool everyTarget =
+                    sc.name == "dvr-shading" || sc.name == "mip" ||
+                    sc.name == "cmip-" + std::string(ColormapSourceName(ColormapSource::Intensity));
+                if (everyTarget)
+                    fluoray::testing::ForEachTarget(check);
+                else
+                    check();
+            }
+    }
+    for (glm::ivec3 size : {glm::ivec3{1, 17, 13}, glm::ivec3{23, 1, 13}, glm::ivec3{9, 7, 1}})
+        for (VoxelType type : {VoxelType::U8, VoxelType::U16, VoxelType::F32}) {
+            Volume vol(size, type, glm::dvec3(0.5, 0.6, 1.1));
+            for (int z = 0; z < size.z; ++z)
+                for (int y = 0; y < size.y; ++y)
+                    for (int x = 0; x < size.x; ++x)
+                        vol.SetValue(x, y, z, std::floor(HashUniform(5, x + 29 * y, z) * 250.0f));
+            vol.ComputeRange();
+            for (RenderMode mode : {RenderMode::Dvr, RenderMode::Mip})
+                for (Interpolation interp : {Interpolation::Linear, Interpolation::Nearest}) {
+                    TransferFunction tf;
+                    tf.low = 0.1f;
+                    MarchSettings ms;
+                    ms.mode = mode, ms.interpolation = interp;
+                    CameraSettings cs;
+                    cs.angles = {30.0, 25.0, 0.0};
+                    const Camera cam = OrbitCamera(vol.WorldBounds(), cs, 24, 20);
+                    const ChannelImage fast = RenderChannelFast(vol, tf, ms, cam);
+                    ms.reference = true;
+                    EXPECT_TRUE(BitIdentical(RenderChannel(vol, tf, ms, cam), fast))
+                        << VoxelTypeName(type) << " " << size.x << "x" << size.y << "x" << size.z;
+                }
+        }
+    PhantomSettings ps;
+    ps.size = {30, 26, 20};
+    ps.channels = 2;
+    const Dataset ds = MakePhantom(ps);
+    std::vector<DepthGroupChannel> group(2);
+    for (int c = 0; c < 2; ++c) {
+        group[size_t(c)].volume = &ds.At(c, 0);
+        group[size_t(c)].tf.low = 0.08f;
+        group[size_t(c)].tf.shading = c == 0;
+    }
+    CameraSettings cs;
+    cs.angles = {30.0, 20.0, 0.0};
+    const Camera cam = OrbitCamera(ds.At(0, 0).WorldBounds(), cs, 32, 28);
+    const ChannelImage fast = RenderDepthGroupPacket(CommitDepthGroup(group, cam), {});
+    ASSERT_FALSE(fast.image.rgba.empty()) << "the packets declined the group";
+    for (DepthGroupChannel &ch : group) ch.settings.reference = true;
+    EXPECT_TRUE(BitIdentical(fast, RenderDepthGroup(group, cam)));
+}
+
 TEST(FastMarch, RenderChannelDispatchesToTheFastPath) {
     // RenderChannel's default is the fast marcher; its image is the reference's.
     Volume vol = TestVolume(VoxelType::U16);
