@@ -14,8 +14,22 @@ void DefaultImageSize(const DatasetInfo &info, int *width, int *height) {
     *height = aspect >= 1.0 ? std::max(1, int(std::lround(512 / aspect))) : 512;
 }
 
+const char *ChannelColorsName(ChannelColors colors) {
+    return colors == ChannelColors::Spec ? "spec" : "file";
+}
+
+bool ParseChannelColors(const std::string &text, ChannelColors *colors) {
+    if (text == "file")
+        *colors = ChannelColors::File;
+    else if (text == "spec")
+        *colors = ChannelColors::Spec;
+    else
+        return false;
+    return true;
+}
+
 Scene DefaultScene(const std::vector<std::string> &files, const std::vector<DatasetInfo> &infos,
-                   int channel) {
+                   int channel, ChannelColors colors) {
     if (files.empty() || files.size() != infos.size())
         throw Error("a default scene needs one dataset description per file");
     std::vector<std::pair<size_t, int>> picks;  // (file index, channel)
@@ -42,6 +56,11 @@ Scene DefaultScene(const std::vector<std::string> &files, const std::vector<Data
                       : "channel " + std::to_string(c);
         ch.source = VolumeRef{files[f], c, -1};
         ch.tf.color = DefaultChannelColor(int(i), int(picks.size()));
+        if (colors == ChannelColors::File && c < int(info.channelInfo.size())) {
+            const ChannelInfo &stated = info.channelInfo[size_t(c)];
+            if (stated.hasColor && stated.color != glm::vec3(0.0f))
+                ch.tf.color = glm::clamp(stated.color, 0.0f, 1.0f);
+        }
         g.channels.push_back(ch);
     }
     scene.layers.push_back(g);

@@ -20,7 +20,7 @@ InputKind InputKindOf(const std::string &path) {
     return InputKind::DataFile;
 }
 
-OpenedScene OpenScene(const std::string &path, VolumeProvider &volumes) {
+OpenedScene OpenScene(const std::string &path, VolumeProvider &volumes, ChannelColors colors) {
     OpenedScene out;
     out.kind = InputKindOf(path);
     switch (out.kind) {
@@ -39,7 +39,7 @@ OpenedScene OpenScene(const std::string &path, VolumeProvider &volumes) {
             out.scene = ReadProject(path, &out.warnings);
             break;
         case InputKind::DataFile:
-            out.scene = DefaultScene({path}, {volumes.Info(path)});
+            out.scene = DefaultScene({path}, {volumes.Info(path)}, -1, colors);
             break;
     }
     return out;

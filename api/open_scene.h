@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "api/default_scene.h"
 #include "core/scene.h"
 #include "io/keyframes.h"
 #include "render/scene_renderer.h"
@@ -25,9 +26,11 @@ struct OpenedScene {
 };
 
 // Relative data paths in scene files and projects are resolved against the file's
-// folder. A data file's header comes from `volumes.Info` (its voxels are not read).
-// Throws fluoray::Error naming the file and what is wrong.
-OpenedScene OpenScene(const std::string &path, VolumeProvider &volumes);
+// folder. A data file's header comes from `volumes.Info` (its voxels are not read), and
+// its default scene's colours from `colors`. Throws fluoray::Error naming the file and
+// what is wrong.
+OpenedScene OpenScene(const std::string &path, VolumeProvider &volumes,
+                      ChannelColors colors = ChannelColors::File);
 
 // Every data file a scene's channels read, in first-use order.
 std::vector<std::string> SceneFiles(const Scene &scene);

@@ -1,11 +1,16 @@
 // fluoray info FILE [--json]
+#include <algorithm>
 #include <cstdio>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "api/dataset_json.h"
 #include "cli/command.h"
 #include "cli/read_flags.h"
+#include "core/text.h"
 #include "io/format.h"
 #include "io/multiscale.h"
 
@@ -45,8 +50,12 @@ void PrintText(const nlohmann::json &j) {
                         int(l) == shown ? "  (ranges read here)" : "");
         }
     }
-    for (const auto &[k, v] : j["metadata"].items())
-        std::printf("%s: %s\n", k.c_str(), v.get<std::string>().c_str());
+    // Keys in natural order, so "series 2" comes before "series 10".
+    std::vector<std::pair<std::string, std::string>> meta;
+    for (const auto &[k, v] : j["metadata"].items()) meta.emplace_back(k, v.get<std::string>());
+    std::stable_sort(meta.begin(), meta.end(),
+                     [](const auto &a, const auto &b) { return NaturalLess(a.first, b.first); });
+    for (const auto &[k, v] : meta) std::printf("%s: %s\n", k.c_str(), v.c_str());
 }
 
 }  // namespace

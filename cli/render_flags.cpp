@@ -92,6 +92,10 @@ void AddRenderFlags(CLI::App *cmd, RenderFlags &o, bool withOutput) {
     cmd->add_option("--channel-mode", o.channelMode,
                     "How channels combine: depth, layered or composite (the default)")
         ->check(CLI::IsMember({"depth", "layered", "composite"}));
+    cmd->add_option("--channel-colors", o.channelColors,
+                    "Default channel colours of a data file: file (the colours its header "
+                    "states, the default) or spec (FluoRender's red, green, blue, white)")
+        ->check(CLI::IsMember({"file", "spec"}));
     cmd->add_flag("--shading-overlay", o.shadingOverlay,
                   "MIP modes: multiply by a shaded white render (hue unchanged)");
     cmd->add_option("--shadow", o.shadow, "Shadow overlay with this intensity, 0-1");
@@ -228,7 +232,10 @@ Scene SceneFromFlags(const std::vector<std::string> &files, const std::vector<Da
             throw Error("--channel: " + std::to_string(o.channel) + " is outside 0 to " +
                         std::to_string(infos[f].channels - 1) + " (" + files[f] + ")");
     }
-    Scene scene = DefaultScene(files, infos, o.channel);
+    ChannelColors colors = ChannelColors::File;
+    if (!ParseChannelColors(o.channelColors, &colors))
+        throw Error("--channel-colors: unknown \"" + o.channelColors + "\" (file or spec)");
+    Scene scene = DefaultScene(files, infos, o.channel, colors);
     scene.frame = o.frame;
     scene.camera.settings = MakeCameraSettings(o);
     if (o.background.size() == 3)
@@ -261,7 +268,7 @@ Scene SceneFromInput(const std::string &input, VolumeProvider &volumes, const Re
         ApplyAutoContrastFlag(scene, volumes, flags, cmd);
         return scene;
     }
-    OpenedScene opened = OpenScene(input, volumes);
+    OpenedScene opened = OpenScene(input, volumes);  // not a data file: its own colours
     for (const std::string &w : opened.warnings)
         std::fprintf(stderr, "fluoray: warning: %s\n", w.c_str());
     // Explicit flags that make sense on a scene override it.

@@ -46,6 +46,7 @@ struct RenderFlags {
     bool colormapInverse = false;
     // Multi-channel and image-space options.
     std::string channelMode = "composite";  // the default group's mode
+    std::string channelColors = "file";     // api/default_scene.h ChannelColors
     bool shadingOverlay = false;
     float shadow = -1.0f;                            // shadow intensity; < 0 = off
     std::vector<float> gamma, brightness, equalize;  // group tone, UI units; 1 or 3 values

@@ -88,4 +88,35 @@ bool ToMicrons(const std::string &unitIn, double *scale) {
     return true;
 }
 
+namespace {
+bool TextIsDigit(char c) {
+    return c >= '0' && c <= '9';
+}
+}  // namespace
+
+bool NaturalLess(const std::string &a, const std::string &b) {
+    size_t i = 0, j = 0;
+    while (i < a.size() && j < b.size()) {
+        if (TextIsDigit(a[i]) && TextIsDigit(b[j])) {
+            // Compare digit runs by value: skip leading zeros, then by length, then digits.
+            size_t ia = i, jb = j;
+            while (ia < a.size() && a[ia] == '0') ++ia;
+            while (jb < b.size() && b[jb] == '0') ++jb;
+            size_t ea = ia, eb = jb;
+            while (ea < a.size() && TextIsDigit(a[ea])) ++ea;
+            while (eb < b.size() && TextIsDigit(b[eb])) ++eb;
+            if (ea - ia != eb - jb) return ea - ia < eb - jb;
+            const int c = a.compare(ia, ea - ia, b, jb, eb - jb);
+            if (c != 0) return c < 0;
+            // Equal values: fewer leading zeros first, so the order is total.
+            if (ia - i != jb - j) return ia - i < jb - j;
+            i = ea, j = eb;
+        } else {
+            if (a[i] != b[j]) return (unsigned char)a[i] < (unsigned char)b[j];
+            ++i, ++j;
+        }
+    }
+    return a.size() - i < b.size() - j;
+}
+
 }  // namespace fluoray

@@ -1,5 +1,5 @@
 // Small text helpers for header parsers and command lines: trimming, case, whole-string
-// numbers, paths, and length units.
+// numbers, natural order, paths, and length units.
 #pragma once
 
 #include <cstdint>
@@ -17,6 +17,9 @@ std::string FormatDouble(double v);
 std::string DirName(const std::string &path);
 std::string BaseName(const std::string &path);
 bool FileExists(const std::string &path);
+// Natural order of names: digit runs compare as numbers, the rest byte by byte
+// ("slice2" before "slice10", "series 2" before "series 10").
+bool NaturalLess(const std::string &a, const std::string &b);
 // Converts a length in `unit` to microns; false when the unit is unknown.
 bool ToMicrons(const std::string &unit, double *scale);
 

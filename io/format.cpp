@@ -14,6 +14,7 @@
 #include "io/czi.h"
 #include "io/ims.h"
 #include "io/lif.h"
+#include "io/lof.h"
 #include "io/lsm.h"
 #include "io/mrc.h"
 #include "io/nd2.h"
@@ -21,8 +22,8 @@
 #include "io/ome_zarr.h"
 #include "io/oib.h"
 #include "io/oif.h"
-#include "io/pvxml.h"
 #include "io/ome_tiff.h"
+#include "io/pvxml.h"
 #include "io/series.h"
 #include "io/slices.h"
 #include "io/tiff.h"
@@ -48,11 +49,16 @@ struct FormatReader {
 
 // One line per format ReadDataset can read.
 const FormatReader kReaders[] = {
-    {"tiff", ReadTiffDataset}, {"nrrd", ReadNrrd}, {"czi", ReadCzi},
-    {"nd2", ReadNd2},          {"oib", ReadOib},   {"oif", ReadOif},
+    {"tiff", ReadTiffDataset},
+    {"nrrd", ReadNrrd},
+    {"czi", ReadCzi},
+    {"nd2", ReadNd2},
+    {"oib", ReadOib},
+    {"oif", ReadOif},
     {"mrc", ReadMrc},  // MRC2014 / CCP4 maps
     {"png", ReadPlaneImageFile},
     {"lif", ReadLif},
+    {"lof", ReadLof},
     {"pvxml", ReadPvxml},
     {"jpeg", ReadPlaneImageFile},
     {"ims", ReadIms},            // Imaris (HDF5)
@@ -75,6 +81,8 @@ const Magic kMagics[] = {
     {"czi", 0, "ZISRAWFILE", 10},
     {"oib", 0, "\xD0\xCF\x11\xE0\xA1\xB1\x1A\xE1", 8},  // OLE2 compound file
     {"nd2", 0, "\xDA\xCE\xBE\x0A", 4},
+    // Leica LOF: a LIF-style header block whose text is "LMS_Object_File" (UTF-16LE).
+    {"lof", 13, "L\0M\0S\0_\0O\0b\0j\0e\0c\0t\0_\0F\0i\0l\0e\0", 30},
     {"lif", 0, "\x70\0\0\0", 4},  // Leica LIF: the header block's 0x70 (then 0x2A at byte 8)
     {"png", 0, "\x89PNG\r\n\x1a\n", 8},
     {"jpeg", 0, "\xFF\xD8\xFF", 3},
@@ -89,7 +97,7 @@ const std::pair<const char *, const char *> kExtensions[] = {
     {".czi", "czi"},       {".oib", "oib"},      {".oif", "oif"},   {".nd2", "nd2"},
     {".mrcs", "mrc"},      {".mrc", "mrc"},      {".map", "mrc"},   {".rec", "mrc"},
     {".st", "mrc"},        {".png", "png"},      {".jpg", "jpeg"},  {".jpeg", "jpeg"},
-    {".lif", "lif"},       {".xml", "pvxml"},  // the one XML data format read
+    {".lif", "lif"},       {".lof", "lof"},      {".xml", "pvxml"},  // the one XML data format read
     {".ims", "ims"},
 };
 

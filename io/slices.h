@@ -47,7 +47,4 @@ Dataset ReadPlaneGrid(const std::string &name, const std::vector<std::string> &f
 // One PNG or JPEG image as a dataset of one plane.
 Dataset ReadPlaneImageFile(const std::string &path, const ReadOptions &options = {});
 
-// Natural order of names: digit runs compare as numbers, the rest byte by byte.
-bool NaturalLess(const std::string &a, const std::string &b);
-
 }  // namespace fluoray

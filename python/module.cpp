@@ -187,6 +187,14 @@ Image ImageFromArrays(const py::array &colorIn, const py::object &depthIn) {
 // count, so concurrent renders with the same request never reset each other's pool.
 std::atomic<int> gThreadsSet{0};
 
+// A channel_colors argument: "file" or "spec" (api/default_scene.h).
+ChannelColors ChannelColorsArg(const std::string &text) {
+    ChannelColors colors = ChannelColors::File;
+    if (!ParseChannelColors(text, &colors))
+        throw Error("channel_colors: expected \"file\" or \"spec\", got \"" + text + "\"");
+    return colors;
+}
+
 void UseThreads(int threads) {
     if (threads < 0) throw Error("threads: must be positive (or None for every core)");
     if (gThreadsSet.exchange(threads) != threads) SetThreadCount(threads);
@@ -344,33 +352,38 @@ PYBIND11_MODULE(_fluoray, m) {
              py::arg("threads") = 0, py::arg("range_frame") = -1)
         .def(
             "default_scene",
-            [](HeldProvider &p, const std::vector<std::string> &names, int channel) {
+            [](HeldProvider &p, const std::vector<std::string> &names, int channel,
+               const std::string &channelColors) {
                 std::vector<DatasetInfo> infos;
                 for (const std::string &n : names) {
                     auto d = p.FindDataset(n);
                     if (!d) throw Error(n + ": no such dataset in the scene");
                     infos.push_back(d->info);
                 }
-                return SceneToJson(DefaultScene(names, infos, channel));
+                return SceneToJson(
+                    DefaultScene(names, infos, channel, ChannelColorsArg(channelColors)));
             },
-            py::arg("names"), py::arg("channel") = -1)
-        .def("open_scene",
-             [](HeldProvider &p, const std::string &path) {
-                 // The scene, its data files and meshes read here, once, so that renders
-                 // read nothing.
-                 OpenedScene opened;
-                 {
-                     py::gil_scoped_release nogil;
-                     std::lock_guard<std::mutex> lock(p.RenderMutex());
-                     opened = OpenScene(path, p);
-                     if (opened.scene.fluorender.enabled) p.compat = opened.scene.fluorender;
-                     for (const std::string &f : SceneFiles(opened.scene)) p.LoadFile(f);
-                     for (const MeshLayer &layer : opened.scene.meshes)
-                         if (!p.HasMesh(layer.file))
-                             p.AddMesh(layer.file, std::make_shared<Mesh>(ReadMesh(layer.file)));
-                 }
-                 return py::make_tuple(SceneToJson(opened.scene), opened.warnings);
-             })
+            py::arg("names"), py::arg("channel") = -1, py::arg("channel_colors") = "file")
+        .def(
+            "open_scene",
+            [](HeldProvider &p, const std::string &path, const std::string &channelColors) {
+                const ChannelColors colors = ChannelColorsArg(channelColors);
+                // The scene, its data files and meshes read here, once, so that renders
+                // read nothing.
+                OpenedScene opened;
+                {
+                    py::gil_scoped_release nogil;
+                    std::lock_guard<std::mutex> lock(p.RenderMutex());
+                    opened = OpenScene(path, p, colors);
+                    if (opened.scene.fluorender.enabled) p.compat = opened.scene.fluorender;
+                    for (const std::string &f : SceneFiles(opened.scene)) p.LoadFile(f);
+                    for (const MeshLayer &layer : opened.scene.meshes)
+                        if (!p.HasMesh(layer.file))
+                            p.AddMesh(layer.file, std::make_shared<Mesh>(ReadMesh(layer.file)));
+                }
+                return py::make_tuple(SceneToJson(opened.scene), opened.warnings);
+            },
+            py::arg("path"), py::arg("channel_colors") = "file")
         .def("load_file",
              [](HeldProvider &p, const std::string &path) {
                  py::gil_scoped_release nogil;

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Fuzzes the readers and parsers (and serve_request_fuzz, fluoray serve's request
-# handling) with libFuzzer, one target at a time, at low priority.
+# handling) with libFuzzer, one target at a time, at low priority (FUZZ_NICE, 10 by default).
 #   scripts/fuzz.sh [seconds-per-target=300] [target ...]   fuzz (all targets by default)
 #   scripts/fuzz.sh minimize [target ...]                   refresh the kept corpus
 # `scripts/setup.sh fuzz ...` installs clang and libFuzzer first and runs this.
@@ -32,16 +32,19 @@ if [ "$MODE" = fuzz ] && [ $# -gt 0 ] && [[ "$1" =~ ^[0-9]+$ ]]; then SECONDS_PE
 TARGETS=("$@")
 [ ${#TARGETS[@]} -eq 0 ] && TARGETS=("${ALL[@]}")
 
-# Seconds of wall time one input may take. Generous: at nice 19 on a busy machine a fuzzer
-# gets a small share of a core, and libFuzzer's clock is the wall clock.
+# Seconds of wall time one input may take. Generous: at low priority on a busy machine a
+# fuzzer gets a small share of a core, and libFuzzer's clock is the wall clock.
 TIMEOUT="${FUZZ_TIMEOUT:-30}"
+# The fuzzers' and the build's niceness (FUZZ_NICE): low enough that builds beside them
+# keep their share of the machine.
+NICE="${FUZZ_NICE:-10}"
 
 SAN="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
       -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS="$SAN" -DCMAKE_C_FLAGS="$SAN" \
       -DFLUORAY_BUILD_FUZZ=ON -DFLUORAY_BUILD_TESTS=OFF -DFLUORAY_BUILD_BENCH=OFF \
       -DFLUORAY_BUILD_PYTHON=OFF >/dev/null
-nice -n 19 cmake --build build-fuzz -j "$(nproc 2>/dev/null || echo 2)" --target "${TARGETS[@]}"
+nice -n "$NICE" cmake --build build-fuzz -j "$(nproc 2>/dev/null || echo 2)" --target "${TARGETS[@]}"
 
 DATA="${FLUORAY_DATA_DIR:-$(pwd)/../shared/data}"
 REF="${FLUORAY_REFERENCE_DIR:-$(pwd)/../shared/reference}"
@@ -76,7 +79,7 @@ for t in "${TARGETS[@]}"; do
   mkdir -p "$work" "$findings" "$kept"
   if [ "$MODE" = minimize ]; then
     fresh="build-fuzz/minimized/$t"; rm -rf "$fresh"; mkdir -p "$fresh"
-    nice -n 19 "$bin" -merge=1 -max_len=16384 -rss_limit_mb=2048 -malloc_limit_mb=1024 \
+    nice -n "$NICE" "$bin" -merge=1 -max_len=16384 -rss_limit_mb=2048 -malloc_limit_mb=1024 \
         -timeout=10 "$fresh" "$kept" "$work" > "build-fuzz/$t.merge.log" 2>&1
     find "$kept" -type f ! -name 'regress_*' ! -name 'valid_*' -delete
     have=" $(for k in "$kept"/*; do sha1sum "$k" | cut -c1-40; done | tr '\n' ' ')"
@@ -94,7 +97,7 @@ for t in "${TARGETS[@]}"; do
   start=$(date -u +%Y-%m-%dT%H:%M:%SZ)
   rc=0
   TIMEFORMAT='%U %S'
-  { time nice -n 19 "$bin" "$work" -max_total_time="$SECONDS_PER_TARGET" -rss_limit_mb=2048 \
+  { time nice -n "$NICE" "$bin" "$work" -max_total_time="$SECONDS_PER_TARGET" -rss_limit_mb=2048 \
       -malloc_limit_mb=1024 -timeout="$TIMEOUT" -artifact_prefix="$findings/" -print_final_stats=1 \
       > "build-fuzz/$t.log" 2>&1 || rc=$?; } 2> "build-fuzz/$t.time"
   cpu=$(awk '{printf "%.0f", $1 + $2}' "build-fuzz/$t.time" 2>/dev/null || echo "?")

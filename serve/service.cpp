@@ -441,7 +441,7 @@ json Service::SessionJson(Session &s) {
 
 Response Service::CreateSession(const Request &req) {
     json body = ParseBody(req);
-    KnownKeys(body, {"dataset", "scene", "auto_contrast", "channel"}, "");
+    KnownKeys(body, {"dataset", "scene", "auto_contrast", "channel", "channel_colors"}, "");
     if (!body.contains("dataset") || !body["dataset"].is_string())
         throw ApiError(400, "give the dataset's name as a string", "dataset");
     auto s = std::make_shared<Session>();
@@ -466,10 +466,15 @@ Response Service::CreateSession(const Request &req) {
                                std::to_string(s->info.channels - 1),
                            "channel");
     }
+    ChannelColors colors = ChannelColors::File;
+    if (body.contains("channel_colors") &&
+        (!body["channel_colors"].is_string() ||
+         !ParseChannelColors(body["channel_colors"].get<std::string>(), &colors)))
+        throw ApiError(400, "expected \"file\" or \"spec\"", "channel_colors");
     if (body.contains("scene")) {
         s->scene = CheckedScene(body["scene"]);
     } else {
-        s->scene = DefaultScene({s->file}, {s->info}, channel);
+        s->scene = DefaultScene({s->file}, {s->info}, channel, colors);
     }
     if (body.contains("auto_contrast")) {
         const json &a = body["auto_contrast"];

@@ -116,27 +116,31 @@ class Scene:
     # Making scenes ---------------------------------------------------------------------
 
     @classmethod
-    def from_data(cls, data, channel=-1):
+    def from_data(cls, data, channel=-1, channel_colors="file"):
         """FluoRender's default scene (api/default_scene.h) for one or more datasets:
-        every channel (or `channel` alone) in one composite group, red/green/blue/white,
-        the shipped transfer function, 512 pixels on the long side. `data`: a Dataset
-        (fluoray.open), a Volume, a NumPy (z, y, x) array, or a list of them."""
+        every channel (or `channel` alone) in one composite group, the shipped transfer
+        function, 512 pixels on the long side. Colours: those the files state, else
+        red/green/blue/white; with `channel_colors="spec"`, red/green/blue/white always.
+        `data`: a Dataset (fluoray.open), a Volume, a NumPy (z, y, x) array, or a list
+        of them."""
         items = data if isinstance(data, (list, tuple)) else [data]
         scene = cls()
         names = [scene._hold(d) for d in items]
         if not names:
             raise _fluoray.Error("Scene.from_data: no data")
-        scene._data = json.loads(scene._provider.default_scene(names, int(channel)))
+        scene._data = json.loads(
+            scene._provider.default_scene(names, int(channel), str(channel_colors)))
         return scene
 
     @classmethod
-    def from_file(cls, path):
+    def from_file(cls, path, channel_colors="file"):
         """A scene file (.json, with its key frames), a FluoRender project (.vrp) or a
-        data file (its default scene), opened as ``fluoray render`` opens it
-        (api/open_scene.h); the files it shows are read now."""
+        data file (its default scene, coloured as `channel_colors` says: see
+        from_data), opened as ``fluoray render`` opens it (api/open_scene.h); the files
+        it shows are read now."""
         path = os.fspath(path)
         scene = cls()
-        text, warnings = scene._provider.open_scene(path)
+        text, warnings = scene._provider.open_scene(path, str(channel_colors))
         scene._data = json.loads(text)
         scene.warnings = list(warnings)
         if path.lower().endswith(".json"):
@@ -159,10 +163,12 @@ class Scene:
         self._provider.add_dataset(data.name, data._handle)
         return data.name
 
-    def add_data(self, data, channel=-1):
-        """Adds the channels of another dataset as a new group with the default look."""
+    def add_data(self, data, channel=-1, channel_colors="file"):
+        """Adds the channels of another dataset as a new group with the default look
+        (colours as from_data gives them)."""
         name = self._hold(data)
-        extra = json.loads(self._provider.default_scene([name], int(channel)))
+        extra = json.loads(
+            self._provider.default_scene([name], int(channel), str(channel_colors)))
         self._data.setdefault("layers", []).extend(extra["layers"])
         return self
 

@@ -85,5 +85,33 @@ TEST(DefaultScene, AChannelAFileDoesNotHaveNamesTheFile) {
     EXPECT_THROW(DefaultScene({"none"}, {Info(0, {8, 8, 8})}), Error);
 }
 
+// Colours the file states are the defaults (ChannelColors::File); a channel without one,
+// or with a stated black, takes FluoRender's colour for its place; Spec ignores them.
+TEST(DefaultScene, FileStatedColoursUnlessSpecIsAsked) {
+    DatasetInfo info = Info(3, {8, 8, 8});
+    info.channelInfo.resize(3);
+    info.channelInfo[0].color = {0, 1, 1}, info.channelInfo[0].hasColor = true;  // cyan
+    info.channelInfo[2].color = {0, 0, 0}, info.channelInfo[2].hasColor = true;  // black
+    const auto &file = DefaultScene({"c.czi"}, {info}).layers[0].channels;
+    ASSERT_EQ(file.size(), 3u);
+    EXPECT_EQ(file[0].tf.color, glm::vec3(0, 1, 1));
+    EXPECT_EQ(file[1].tf.color, glm::vec3(0, 1, 0));  // none stated: the spec's second
+    EXPECT_EQ(file[2].tf.color, glm::vec3(0, 0, 1));  // black is not used
+    const Scene spec = DefaultScene({"c.czi"}, {info}, -1, ChannelColors::Spec);
+    for (int c = 0; c < 3; ++c)
+        EXPECT_EQ(spec.layers[0].channels[size_t(c)].tf.color, DefaultChannelColor(c, 3));
+    // One chosen channel: its stated colour (file) or white (spec).
+    EXPECT_EQ(DefaultScene({"c.czi"}, {info}, 0).layers[0].channels[0].tf.color,
+              glm::vec3(0, 1, 1));
+    EXPECT_EQ(
+        DefaultScene({"c.czi"}, {info}, 0, ChannelColors::Spec).layers[0].channels[0].tf.color,
+        glm::vec3(1, 1, 1));
+    ChannelColors parsed = ChannelColors::File;
+    EXPECT_TRUE(ParseChannelColors("spec", &parsed));
+    EXPECT_EQ(parsed, ChannelColors::Spec);
+    EXPECT_STREQ(ChannelColorsName(parsed), "spec");
+    EXPECT_FALSE(ParseChannelColors("lut", &parsed));
+}
+
 }  // namespace
 }  // namespace fluoray

@@ -6,7 +6,8 @@ the fuzz targets.
 
 First a tiny valid file of every format fluoray reads is built here from its
 specification (TIFF, BigTIFF, ImageJ hyperstack, OME-TIFF, LSM, NRRD, CZI, ND2, OIB, OIF,
-FluoRender .vrp, scene JSON with keyframes, OBJ, PLY, STL). Each is then broken in the ways
+Leica LIF and LOF, MRC, PNG, PrairieView XML, FluoRender .vrp, scene JSON with keyframes,
+OBJ, PLY, STL). Each is then broken in the ways
 real files break: truncated at many points, offsets past the end, zero and overflowing
 dimensions, declared sizes far beyond the file, cyclic IFD chains, bad XML and JSON,
 wrong magic. The broken files go to tests/cli/broken/ (each must make `fluoray info` and
@@ -382,6 +383,94 @@ STL_ASCII = (b"solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0
              b"endloop\nendfacet\nendsolid t\n")
 
 
+# ---------------------------------------------------------------------- Leica LIF / LOF
+def u16le(s):
+    return s.encode("utf-16-le")
+
+
+def leica_image(dims=((1, 4, 3e-6, 1), (2, 3, 2e-6, 4)), channels=((8, 0, "Green"),)):
+    """An <Image> element: dims (DimID, N, length in m, BytesInc), channels (bits, BytesInc,
+    LUT)."""
+    ch = "".join('<ChannelDescription DataType="0" Resolution="%d" LUTName="%s" BytesInc="%d"/>'
+                 % (b, lut, inc) for b, inc, lut in channels)
+    dm = "".join('<DimensionDescription DimID="%d" NumberOfElements="%d" Origin="0" Length="%g" '
+                 'Unit="m" BytesInc="%d"/>' % d for d in dims)
+    return ("<Image><ImageDescription><Channels>%s</Channels><Dimensions>%s</Dimensions>"
+            "</ImageDescription></Image>" % (ch, dm))
+
+
+def lif(images, xml=None, header_magic=0x70):
+    """A LIF file: images [(name, image XML, data, stated size)], one version 2 memory block
+    each (MemBlock_1, ...) after the root's empty block."""
+    if xml is None:
+        xml = ('<LMSDataContainerHeader Version="2"><Element Name="t.lif"><Memory Size="0" '
+               'MemoryBlockID="MemBlock_0"/><Children>')
+        for i, (name, image, data, size) in enumerate(images):
+            xml += ('<Element Name="%s"><Data>%s</Data><Memory Size="%d" MemoryBlockID="MemBlock_%d"/>'
+                    '</Element>' % (name, image, len(data) if size is None else size, i + 1))
+        xml += "</Children></Element></LMSDataContainerHeader>"
+    b = le(header_magic, 4) + le(5 + 2 * len(xml), 4) + b"\x2a" + le(len(xml), 4) + u16le(xml)
+    for i, data in enumerate([b""] + [im[2] for im in images]):
+        name = "MemBlock_%d" % i
+        b += le(0x70, 4) + le(0, 4) + b"\x2a" + le(len(data), 8) + b"\x2a" + le(len(name), 4)
+        b += u16le(name) + data
+    return b
+
+
+def lof(image, data, type_name="LMS_Object_File", size=None, bare=False):
+    """A LOF file: header block (type name, versions 2.0, memory size), memory, XML block."""
+    xml = "<Data>%s</Data>" % image
+    if not bare:
+        xml = ('<LMSDataContainerHeader Version="2"><Element Name="one">%s</Element>'
+               '</LMSDataContainerHeader>' % xml)
+    b = le(0x70, 4) + le(1 + 4 + 2 * len(type_name) + 19, 4) + b"\x2a" + le(len(type_name), 4)
+    b += u16le(type_name) + b"\x2a" + le(2, 4) + b"\x2a" + le(0, 4)
+    b += b"\x2a" + le(len(data) if size is None else size, 8) + data
+    return b + le(0x70, 4) + le(5 + 2 * len(xml), 4) + b"\x2a" + le(len(xml), 4) + u16le(xml)
+
+
+# -------------------------------------------------------------------------------- MRC
+def mrc(nx=3, ny=2, nz=2, mode=1, mapcrs=(1, 2, 3), nsymbt=0, data=None):
+    """An MRC2014 map (little endian): int16 ramp data unless given."""
+    h = bytearray(1024)
+    struct.pack_into("<4i", h, 0, nx, ny, nz, mode)
+    struct.pack_into("<3i", h, 28, nx, ny, nz)
+    struct.pack_into("<3f", h, 40, 1.5 * nx, 1.5 * ny, 3.0 * nz)
+    struct.pack_into("<3f", h, 52, 90.0, 90.0, 90.0)
+    struct.pack_into("<3i", h, 64, *mapcrs)
+    struct.pack_into("<i", h, 92, nsymbt)
+    h[208:212] = b"MAP "
+    h[212:216] = b"\x44\x44\x00\x00"
+    if data is None:
+        n = max(nx * ny * nz, 0)
+        data = struct.pack("<%dh" % n, *range(n)) if n < 4096 else b""
+    return bytes(h) + bytes(max(nsymbt, 0) if nsymbt < 4096 else 0) + data
+
+
+# -------------------------------------------------------------------------- PNG, PVXML
+def png(w=4, h=3, bits=8, colour=0, rows=None):
+    def chunk(t, d):
+        return le(len(d), 4)[::-1] + t + d + le(zlib.crc32(t + d), 4)[::-1]
+    rows = rows if rows is not None else b"".join(b"\0" + bytes((x + 4 * y) % 256 for x in range(w))
+                                                   for y in range(h))
+    ihdr = struct.pack(">IIBBBBB", w, h, bits, colour, 0, 0, 0)
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", zlib.compress(rows, 9))
+            + chunk(b"IEND", b""))
+
+
+PVXML = (b'<?xml version="1.0"?>\n<PVScan version="5.4"><PVStateShard>'
+         b'<PVStateValue key="micronsPerPixel"><IndexedValue index="XAxis" value="0.4"/>'
+         b'<IndexedValue index="YAxis" value="0.5"/><IndexedValue index="ZAxis" value="2"/>'
+         b'</PVStateValue></PVStateShard><Sequence type="ZSeries">'
+         b'<Frame index="1"><File channel="1" filename="p_Ch1_000001.ome.tif"/>'
+         b'<File channel="2" filename="p_Ch2_000001.ome.tif"/><PVStateShard>'
+         b'<PVStateValue key="positionCurrent"><SubindexedValues index="ZAxis">'
+         b'<SubindexedValue subindex="0" value="10"/><SubindexedValue subindex="1" value="0.5"/>'
+         b'</SubindexedValues></PVStateValue></PVStateShard></Frame>'
+         b'<Frame index="2"><File channel="1" filename="p_Ch1_000002.ome.tif"/>'
+         b'<File channel="2" filename="p_Ch2_000002.ome.tif"/></Frame></Sequence></PVScan>\n')
+
+
 # ---------------------------------------------------------------------------- the corpus
 def truncations(name, data, points):
     """`data` cut at each fraction of its length (and a few fixed small lengths)."""
@@ -621,6 +710,61 @@ def build():
     corpus["keyframes_bad_easing.json"] = scene(extra=', "keyframes": [{"frame": 0, "easing": "bouncy"}]')
     corpus["keyframes_huge_frame.json"] = scene(extra=', "keyframes": [{"frame": 1e300}]')
     truncations("scene.json", scene(extra=KEYS), (0.3, 0.7, 0.98))
+
+    # Leica LIF and LOF (io/lif.h, io/lof.h): a 4 x 3 u8 image, 2 x 3 um.
+    plane = leica_image()
+    pixels = bytes(range(12))
+    liff = lif([("plane", plane, pixels, None)])
+    loff = lof(plane, pixels)
+    seeds[("lif_fuzz", "valid.lif")] = liff
+    seeds[("lif_fuzz", "valid.lof")] = loff
+    seeds[("lif_fuzz", "valid_bare.lof")] = lof(plane, pixels, bare=True)
+    two = leica_image(dims=((1, 2, 1e-6, 2), (2, 2, 1e-6, 4), (3, 2, 2e-6, 8), (10, 2, 0, 16)),
+                      channels=((12, 0, "Red"), (12, 0, "Blue")))
+    seeds[("lif_fuzz", "valid_tiles.lif")] = lif([("tiles", two, bytes(32), None),
+                                                  ("xz", leica_image(dims=((1, 4, 3e-6, 1), (3, 2, 1e-6, 4))), bytes(8), None)])
+    truncations("lif.lif", liff, (0.3, 0.9))
+    corpus["lif_bad_magic.lif"] = lif([("plane", plane, pixels, None)], header_magic=0x71)
+    corpus["lif_bad_xml.lif"] = lif([], xml="<LMSDataContainerHeader><Element")
+    corpus["lif_no_images.lif"] = lif([])
+    corpus["lif_stated_size_beyond_block.lif"] = lif([("plane", plane, pixels, 13)])
+    corpus["lif_strides_beyond_memory.lif"] = lif([("plane", leica_image(dims=((1, 4, 3e-6, 1), (2, 3000, 2e-6, 4))), pixels, None)])
+    corpus["lif_zero_elements.lif"] = lif([("plane", leica_image(dims=((1, 0, 3e-6, 1), (2, 3, 2e-6, 4))), pixels, None)])
+    corpus["lif_huge_elements.lif"] = lif([("plane", leica_image(dims=((1, 1 << 40, 3e-6, 1), (2, 3, 2e-6, 4))), pixels, None)])
+    corpus["lif_xz_scan.lif"] = lif([("xz", leica_image(dims=((1, 4, 3e-6, 1), (3, 3, 2e-6, 4))), pixels, None)])
+    corpus["lif_lambda_sweep.lif"] = lif([("lambda", leica_image(dims=((1, 2, 1e-6, 1), (2, 2, 1e-6, 2), (5, 3, 1e-7, 4))), pixels, None)])
+    corpus["lif_24_bit_samples.lif"] = lif([("plane", leica_image(channels=((24, 0, "Gray"),)), pixels, None)])
+    corpus["lif_missing_block.lif"] = liff.replace(u16le('MemoryBlockID="MemBlock_1"'), u16le('MemoryBlockID="MemBlock_7"'))
+    # The last block's u64 size: before its 0x2a, name length, name (MemBlock_1) and data.
+    at = len(liff) - 12 - 20 - 4 - 1 - 8
+    corpus["lif_block_size_past_end.lif"] = liff[:at] + le(1 << 40, 8) + liff[at + 8:]
+    truncations("lof.lof", loff, (0.3, 0.9))
+    corpus["lof_wrong_type_name.lof"] = lof(plane, pixels, type_name="LMS_Other_File!")
+    corpus["lof_memory_past_end.lof"] = lof(plane, pixels, size=1 << 40)
+    corpus["lof_no_xml_block.lof"] = loff[:13 + 30 + 19 + 12]
+    corpus["lof_bad_xml.lof"] = lof("<Image><ImageDescription", pixels)
+    corpus["lof_no_image.lof"] = lof("<Nothing/>", pixels, bare=True)
+    corpus["lof_strides_beyond_memory.lof"] = lof(leica_image(dims=((1, 4, 3e-6, 1), (2, 30, 2e-6, 4))), pixels)
+    corpus["lof_xz_scan.lof"] = lof(leica_image(dims=((1, 4, 3e-6, 1), (3, 3, 2e-6, 4))), pixels)
+
+    # MRC (io/mrc.h): a 3 x 2 x 2 int16 map.
+    mrcf = mrc()
+    seeds[("mrc_fuzz", "valid.mrc")] = mrcf
+    seeds[("mrc_fuzz", "valid_permuted_float.mrc")] = mrc(mode=2, mapcrs=(3, 1, 2), data=struct.pack("<12f", *range(12)))
+    truncations("mrc.mrc", mrcf, (0.1, 0.5, 0.99))
+    corpus["mrc_complex_mode.mrc"] = mrc(mode=4, data=bytes(96))
+    corpus["mrc_unknown_mode.mrc"] = mrc(mode=7)
+    corpus["mrc_axes_not_permutation.mrc"] = mrc(mapcrs=(1, 1, 3))
+    corpus["mrc_zero_size.mrc"] = mrc(nx=0)
+    corpus["mrc_negative_size.mrc"] = mrc(ny=-2)
+    corpus["mrc_huge_size.mrc"] = mrc(nx=1 << 24, ny=1 << 24, nz=1 << 24)
+    corpus["mrc_extended_header_past_end.mrc"] = mrc(nsymbt=1 << 30)
+
+    # PNG and PrairieView seeds (the broken ones are in tests/io/corpus/).
+    seeds[("plane_image_fuzz", "valid.png")] = png()
+    seeds[("plane_image_fuzz", "valid_rgb16.png")] = png(w=2, h=2, bits=16, colour=2, rows=b"".join(
+        b"\0" + bytes(range(12)) for _ in range(2)))
+    seeds[("pvxml_fuzz", "valid.xml")] = PVXML
 
     # Meshes (rendered with tiny.tif through --mesh).
     corpus["mesh_obj_index_out_of_range.obj"] = OBJ + b"f 1 2 99\n"

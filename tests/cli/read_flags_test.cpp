@@ -10,6 +10,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "shared_data.h"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -33,7 +35,7 @@ const std::string kLif = kData + "/leica_PR2729_frameOrderCombinedScanTypes.lif"
 }  // namespace
 
 TEST(ReadFlags, SeriesPicksCziSceneAndLifImage) {
-    if (!fs::exists(kCzi) || !fs::exists(kLif)) GTEST_SKIP() << "shared data absent";
+    if (!fs::exists(kCzi) || !fs::exists(kLif)) FLUORAY_SKIP_WITHOUT_SHARED("shared data absent");
     std::string out;
     // MANIFEST.tsv: 2 scenes of 251x251x2.
     ASSERT_EQ(RunCli("info --json --series 1 " + kCzi, &out), 0) << out;
@@ -58,7 +60,7 @@ TEST(ReadFlags, SeriesPicksCziSceneAndLifImage) {
 
 TEST(ReadFlags, SpacingGivesASliceFolderItsVoxelSize) {
     const std::string folder = kData + "/scifio_leica_stack";
-    if (!fs::exists(folder)) GTEST_SKIP() << "shared data absent";
+    if (!fs::exists(folder)) FLUORAY_SKIP_WITHOUT_SHARED("shared data absent");
     std::string out;
     ASSERT_EQ(RunCli("info --json --spacing 0.5,0.25,2 " + folder, &out), 0) << out;
     nlohmann::json j = nlohmann::json::parse(out);

@@ -49,7 +49,7 @@ const CorpusCase kCorpus[] = {
     {"png_bad_idat.bin", ReadPlaneImageFile, "cannot read PNG: IDAT"},
     {"lif_block_past_end.bin", ReadLif, "truncated: memory block MemBlock_1"},
     {"lif_bad_xml.bin", ReadLif, "XML header does not parse"},
-    {"lif_size_contradicts.bin", ReadLif, "address 16 bytes, the XML gives it 12"},
+    {"lif_size_contradicts.bin", ReadLif, "address 16 bytes, its memory holds 12"},
     {"pvxml_bad_xml.bin", ReadPvxml, "XML does not parse"},
     {"pvxml_missing_plane.bin", ReadPvxml, "pvxml_missing_plane.ome.tif (channel 1) is missing"},
 };

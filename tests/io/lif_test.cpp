@@ -1,9 +1,11 @@
-// Leica LIF reader: files written here from the LIF layout (UTF-16 XML header, version 1
+// Leica LIF and LOF readers: files written here from the LIF layout (UTF-16 XML header, version 1
 // and 2 memory blocks) with several images, read back against the values written;
 // series picked by index and name; images fluoray cannot render refused by name; the
 // shared tile-scan file against a numpy decoding of its memory block at test time;
-// broken headers give errors that say why.
+// broken headers give errors that say why. LOF files (one image: header block, memory,
+// XML block) written from their layout, in both XML forms, read as the same image.
 #include "io/lif.h"
+#include "io/lof.h"
 
 #include <map>
 
@@ -13,6 +15,7 @@
 #include "io/format.h"
 #include "io/io_test_util.h"
 #include "io/python_decoder.h"
+#include "shared_data.h"
 
 namespace fluoray {
 namespace {
@@ -252,7 +255,7 @@ TEST(Lif, BadFiles) {
 // at their TileScanInfo stage positions over the pixel size (250 um / 63).
 TEST(Lif, RealTileScanMatchesNumpyDecoding) {
     const std::string dataDir = testing::DataDir();
-    if (dataDir.empty()) GTEST_SKIP() << "FLUORAY_DATA_DIR (shared/data) absent";
+    if (dataDir.empty()) FLUORAY_SKIP_WITHOUT_SHARED("FLUORAY_DATA_DIR (shared/data) absent");
     const std::string path = dataDir + "/leica_PR2729_frameOrderCombinedScanTypes.lif";
     Dataset d = ReadDataset(path);
     EXPECT_EQ(d.info.format, "lif");
@@ -332,6 +335,101 @@ TEST(Lif, RealTileScanMatchesNumpyDecoding) {
                         if (expect[i] >= 0)
                             ASSERT_EQ(d.At(c, t).Value(x, y, z), float(expect[i]))
                                 << x << "," << y << "," << z << " c" << c << " t" << t;
+}
+
+// A LOF file of one image: the header block ("LMS_Object_File", versions 2.0, memory
+// size), the memory, then the XML block. `bareData`: the older form, <Data> as the root.
+Bytes WriteLof(const LifImageSpec &im, bool bareData = false,
+               const std::string &typeName = "LMS_Object_File") {
+    const std::string image = "<Data><Image>" + im.attachment + "<ImageDescription><Channels>" +
+                              im.channels + "</Channels><Dimensions>" + im.dims +
+                              "</Dimensions></ImageDescription></Image></Data>";
+    const std::string xml = bareData ? image
+                                     : "<LMSDataContainerHeader Version=\"2\"><Element Name=\"" +
+                                           im.name + "\">" + image +
+                                           "</Element></LMSDataContainerHeader>";
+    Bytes b;
+    testing::PutLe(&b, 0x70, 4);
+    testing::PutLe(&b, 1 + 4 + 2 * typeName.size() + 5 + 5 + 9, 4);
+    b.push_back(0x2A);
+    testing::PutLe(&b, typeName.size(), 4);
+    PutUtf16(&b, typeName);
+    b.push_back(0x2A);
+    testing::PutLe(&b, 2, 4);
+    b.push_back(0x2A);
+    testing::PutLe(&b, 0, 4);
+    b.push_back(0x2A);
+    testing::PutLe(&b, im.data.size(), 8);
+    b.insert(b.end(), im.data.begin(), im.data.end());
+    testing::PutLe(&b, 0x70, 4);
+    testing::PutLe(&b, 5 + 2 * xml.size(), 4);
+    b.push_back(0x2A);
+    testing::PutLe(&b, xml.size(), 4);
+    PutUtf16(&b, xml);
+    return b;
+}
+
+TEST(Lof, OneImageReadAsInALif) {
+    testing::TempDir dir;
+    LifImageSpec s = Stack16();
+    s.name = "Stack16";
+    for (bool bare : {false, true}) {
+        // Named .bin: the header, not the extension, says LOF.
+        const std::string p = dir / (bare ? "bare.bin" : "full.bin");
+        testing::WriteFile(p, WriteLof(s, bare));
+        EXPECT_EQ(DetectFormat(p), "lof");
+        Dataset d = ReadDataset(p);
+        EXPECT_EQ(d.info.format, "lof");
+        ASSERT_EQ(d.info.size, glm::ivec3(4, 3, 2));
+        ASSERT_EQ(d.info.channels, 2);
+        EXPECT_EQ(d.info.type, VoxelType::U16);
+        EXPECT_EQ(d.info.bitsUsed, 12);
+        for (int c = 0; c < 2; ++c)
+            for (int z = 0; z < 2; ++z)
+                for (int y = 0; y < 3; ++y)
+                    for (int x = 0; x < 4; ++x)
+                        ASSERT_EQ(d.At(c, 0).Value(x, y, z),
+                                  float(100 + x + 10 * y + 100 * z + 1000 * c));
+        EXPECT_DOUBLE_EQ(d.info.spacing.x, 1.0);
+        EXPECT_DOUBLE_EQ(d.info.spacing.y, 0.5);
+        EXPECT_DOUBLE_EQ(d.info.spacing.z, 2.0);
+        EXPECT_EQ(d.info.channelInfo[0].color, glm::vec3(0, 1, 0));
+        EXPECT_EQ(d.info.channelInfo[1].color, glm::vec3(1, 0, 1));
+        std::map<std::string, std::string> extra(d.info.extra.begin(), d.info.extra.end());
+        EXPECT_EQ(extra["lof version"], "2.0");
+        EXPECT_EQ(extra["image"], (bare ? "bare.bin" : "Stack16") + std::string(": 4x3x2, 2c, 1t"));
+    }
+    // By extension too, and a LIF of the same image reads the same voxels.
+    testing::WriteFile(dir / "s.lof", WriteLof(s));
+    testing::WriteFile(dir / "s.lif", WriteLif({s}));
+    Dataset lof = ReadLof(dir / "s.lof"), lif = ReadLif(dir / "s.lif");
+    for (int c = 0; c < 2; ++c) EXPECT_EQ(lof.At(c, 0).bytes, lif.At(c, 0).bytes);
+}
+
+TEST(Lof, BadFiles) {
+    testing::TempDir dir;
+    auto fails = [&](const Bytes &b, const std::string &part) {
+        const std::string p = dir / "bad.lof";
+        testing::WriteFile(p, b);
+        return ThrowsWith([&] { ReadLof(p); }, p + ": ") && ThrowsWith([&] { ReadLof(p); }, part);
+    };
+    const Bytes good = WriteLof(Stack16());
+    EXPECT_TRUE(fails(Bytes(good.begin(), good.begin() + 12), "not a LOF file"));
+    EXPECT_TRUE(fails(WriteLof(Stack16(), false, "LMS_Other_File!"), "not LMS_Object_File"));
+    // The memory size runs past the end (the size field is at 13 + 30 + 11).
+    Bytes big = good;
+    big[13 + 30 + 11 + 5] = 1;
+    EXPECT_TRUE(fails(big, "truncated: the memory block"));
+    // The XML block is cut, or its text is not XML.
+    EXPECT_TRUE(fails(Bytes(good.begin(), good.end() - 40), "XML block"));
+    LifImageSpec broken = Stack16();
+    broken.dims = "<DimensionDescription";
+    EXPECT_TRUE(fails(WriteLof(broken), "XML does not parse"));
+    // Strides beyond the memory block, and an image fluoray does not render.
+    LifImageSpec strides = Stack16();
+    strides.dims = DimXml(1, 4, 3e-6, 4) + DimXml(2, 3, 1e-6, 16) + DimXml(3, 3, 2e-6, 48);
+    EXPECT_TRUE(fails(WriteLof(strides), "address 144 bytes, its memory holds 96"));
+    EXPECT_TRUE(fails(WriteLof(XzScan()), "cannot be read: an XZ scan"));
 }
 
 }  // namespace

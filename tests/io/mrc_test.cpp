@@ -12,6 +12,7 @@
 #include "io/format.h"
 #include "io/io_test_util.h"
 #include "io/python_decoder.h"
+#include "shared_data.h"
 
 namespace fluoray {
 namespace {
@@ -297,7 +298,7 @@ TEST(Mrc, PermutedAxesWrittenByMrcfile) {
 // (section, row, column); EMD-3197 has MAPC/R/S 1, 2, 3, so that is (z, y, x).
 TEST(Mrc, RealMapMatchesMrcfile) {
     const std::string dataDir = testing::DataDir();
-    if (dataDir.empty()) GTEST_SKIP() << "FLUORAY_DATA_DIR (shared/data) absent";
+    if (dataDir.empty()) FLUORAY_SKIP_WITHOUT_SHARED("FLUORAY_DATA_DIR (shared/data) absent");
     const std::string path = dataDir + "/ccpem_EMD-3197.map";
     Dataset d = ReadDataset(path);
     EXPECT_EQ(d.info.format, "mrc");

@@ -12,10 +12,12 @@
 
 #include <gtest/gtest.h>
 
+#include "core/text.h"
 #include "io/format.h"
 #include "io/io_test_util.h"
 #include "io/python_decoder.h"
 #include "io/test_util.h"
+#include "shared_data.h"
 
 namespace fluoray {
 namespace {
@@ -197,7 +199,7 @@ TEST(Slices, SingleImagesAreOnePlane) {
 // file-series reader (io/series.h) gives for one of its files.
 TEST(Slices, RealLeicaPlanesMatchTheSeriesReader) {
     const std::string dataDir = testing::DataDir();
-    if (dataDir.empty()) GTEST_SKIP() << "FLUORAY_DATA_DIR (shared/data) absent";
+    if (dataDir.empty()) FLUORAY_SKIP_WITHOUT_SHARED("FLUORAY_DATA_DIR (shared/data) absent");
     const std::string folder = dataDir + "/scifio_leica_stack";
     Dataset series = ReadDataset(folder + "/leica_stack_Series014_z000_ch00.tif");
     Dataset slices = ReadDataset(folder);

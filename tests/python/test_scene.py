@@ -130,3 +130,17 @@ def test_mesh_from_arrays_equals_mesh_from_file(cli, stack, tmp_path):
     assert same_bits(a_img, tifffile.imread(out))
     with pytest.raises(fluoray.Error, match="indexes vertex 9"):
         fluoray.Scene.from_file(path).add_mesh(vertices=v, triangles=[[0, 1, 9]])
+
+
+def test_channel_colors_file_or_spec(data_dir):
+    # The shared LIF's LUTs are Green and Red (MANIFEST.tsv): its default scene shows them,
+    # and channel_colors="spec" gives FluoRender's red and green instead.
+    lif = os.path.join(data_dir, "leica_PR2729_frameOrderCombinedScanTypes.lif")
+    colors = lambda s: [list(c.color) for c in s.channels]
+    assert colors(fluoray.Scene.from_file(lif)) == [[0, 1, 0], [1, 0, 0]]
+    assert colors(fluoray.Scene.from_file(lif, channel_colors="spec")) == [[1, 0, 0], [0, 1, 0]]
+    ds = fluoray.open(lif)
+    assert colors(fluoray.Scene.from_data(ds)) == [[0, 1, 0], [1, 0, 0]]
+    assert colors(fluoray.Scene.from_data(ds, channel_colors="spec")) == [[1, 0, 0], [0, 1, 0]]
+    with pytest.raises(fluoray.Error, match="channel_colors"):
+        fluoray.Scene.from_data(ds, channel_colors="lut")
