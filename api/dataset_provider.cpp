@@ -25,49 +25,56 @@ void DatasetProvider::Add(const std::string &name, Dataset dataset) {
     datasets_[name] = std::move(dataset);
 }
 
-bool DatasetProvider::IsMultiscale(const std::string &file) {
-    auto it = multiscale_.find(file);
-    if (it == multiscale_.end()) it = multiscale_.emplace(file, IsMultiscalePath(file)).first;
+bool DatasetProvider::IsMultiscale(const std::string &address) {
+    auto it = multiscale_.find(address);
+    if (it == multiscale_.end()) {
+        ReadOptions o;
+        it = multiscale_.emplace(address, IsMultiscalePath(ResolveDatasetAddress(address, &o)))
+                 .first;
+    }
     return it->second;
 }
 
-DatasetInfo DatasetProvider::Info(const std::string &file) {
-    if (!IsMultiscale(file) || datasets_.count(file)) return Load(file).info;
-    auto it = headers_.find(file);
+DatasetInfo DatasetProvider::Info(const std::string &address) {
+    if (!IsMultiscale(address) || datasets_.count(address)) return Load(address).info;
+    auto it = headers_.find(address);
     if (it == headers_.end()) {
-        auto image = OpenMultiscale(file, options_);
+        ReadOptions o = options_;
+        const std::string path = ResolveDatasetAddress(address, &o);
+        auto image = OpenMultiscale(path, o);
         Dataset shell;
-        shell.info =
-            LevelDatasetInfo(*image, options_.level >= 0 ? RequestedLevel(*image, options_) : 0);
-        if (options_.defaultSpacing) ApplySpacingDefaults(shell);
-        it = headers_.emplace(file, shell.info).first;
+        shell.info = LevelDatasetInfo(*image, o.level >= 0 ? RequestedLevel(*image, o) : 0);
+        if (o.defaultSpacing) ApplySpacingDefaults(shell);
+        it = headers_.emplace(address, shell.info).first;
     }
     return it->second;
 }
 
 void DatasetProvider::BeginFrame(const Scene &scene) {
     if (options_.level >= 0) return;  // forced: ReadDataset reads that level
-    for (const auto &[file, level] : FrameLevels(scene, *this, -1)) frameLevel_[file] = level;
+    for (const auto &[address, level] : FrameLevels(scene, *this, -1)) frameLevel_[address] = level;
 }
 
-int DatasetProvider::LevelOf(const std::string &file) const {
-    auto it = levelData_.find(file);
+int DatasetProvider::LevelOf(const std::string &address) const {
+    auto it = levelData_.find(address);
     return it == levelData_.end() ? -1 : it->second.first;
 }
 
 const Volume &DatasetProvider::Get(const VolumeRef &refIn, int frame) {
-    if (options_.level < 0 && IsMultiscale(refIn.file) && !datasets_.count(refIn.file)) {
-        // One level in memory per file: the frame's (level 0 before any BeginFrame).
-        const DatasetInfo header = Info(refIn.file);
-        auto fl = frameLevel_.find(refIn.file);
+    CheckSeries(refIn);
+    // A file and series: the key of every lookup below, so series and levels compose.
+    const std::string address = DatasetAddress(refIn);
+    if (options_.level < 0 && IsMultiscale(address) && !datasets_.count(address)) {
+        // One level in memory per dataset: the frame's (level 0 before any BeginFrame).
+        const DatasetInfo header = Info(address);
+        auto fl = frameLevel_.find(address);
         const int level = fl == frameLevel_.end() ? 0 : fl->second;
-        auto it = levelData_.find(refIn.file);
+        auto it = levelData_.find(address);
         if (it == levelData_.end() || it->second.first != level) {
             if (it != levelData_.end()) levelData_.erase(it);  // before reading the next
             ReadOptions o = options_;
             o.level = level;
-            it = levelData_.emplace(refIn.file, std::make_pair(level, ReadDataset(refIn.file, o)))
-                     .first;
+            it = levelData_.emplace(address, std::make_pair(level, ReadDataset(address, o))).first;
         }
         const Dataset &ds = it->second.second;
         const int t = refIn.frame >= 0 ? refIn.frame : frame;
@@ -80,7 +87,7 @@ const Volume &DatasetProvider::Get(const VolumeRef &refIn, int frame) {
         return respaced_.Get(ds.At(ref.channel, t), ref, t);
     }
     const VolumeRef &ref = refIn;
-    const Dataset &ds = Load(ref.file);
+    const Dataset &ds = Load(address);
     const int t = ref.frame >= 0 ? ref.frame : frame;
     CheckVolumeRef(ref, t, ds.info.channels, ds.info.frames);
     // The dataset outlives the view: it stays in datasets_ as long as this provider.

@@ -19,7 +19,7 @@ class DatasetProvider : public VolumeProvider {
   public:
     // `options` apply to every file read (series, scene, f32 range, default spacing).
     explicit DatasetProvider(const ReadOptions &options = {}) : options_(options) {}
-    // Reads (once) and returns the dataset of a file.
+    // Reads (once) and returns the dataset of a file or a dataset address (io/format.h).
     const Dataset &Load(const std::string &file);
     // Registers a dataset made in memory (the demo's phantom) under a name.
     void Add(const std::string &name, Dataset dataset);
@@ -28,15 +28,18 @@ class DatasetProvider : public VolumeProvider {
     const Mesh &GetMesh(const std::string &file) override;
     DatasetInfo Info(const std::string &file) override;
     void BeginFrame(const Scene &scene) override;
-    // The level a multiresolution file was last read at (-1: none yet, or not one).
+    // The level a multiresolution file (or dataset address) was last read at (-1: none
+    // yet, or not one).
     int LevelOf(const std::string &file) const;
 
   private:
-    bool IsMultiscale(const std::string &file);
-    std::map<std::string, bool> multiscale_;      // file → OME-Zarr or Imaris
+    // Every map is keyed by dataset address (a file, or a file and its series), so that a
+    // channel's series and the frame's level compose.
+    bool IsMultiscale(const std::string &address);
+    std::map<std::string, bool> multiscale_;      // address → OME-Zarr or Imaris
     std::map<std::string, DatasetInfo> headers_;  // their headers (level 0, defaults applied)
     std::map<std::string, int> frameLevel_;       // the level this frame reads
-    std::map<std::string, std::pair<int, Dataset>> levelData_;  // the level read, per file
+    std::map<std::string, std::pair<int, Dataset>> levelData_;  // the level read, per address
     ReadOptions options_;
     std::map<std::string, Dataset> datasets_;
     std::map<std::string, Mesh> meshes_;

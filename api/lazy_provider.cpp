@@ -25,15 +25,18 @@ void LazyProvider::Open(const std::vector<std::string> &files) {
     }
 }
 
-LazyProvider::Open_ LazyProvider::OpenLevel(const std::string &file, int level, uint64_t share) {
+LazyProvider::Open_ LazyProvider::OpenLevel(const std::string &address, int level, uint64_t share) {
     Open_ o;
     ReadOptions options = options_;
     if (level >= 0) options.level = level;
     // Not forced: a multiresolution file opens at its coarsest level, so that what is read
     // before the first frame picks its level (the movie's range reference) costs little.
-    if (level < 0 && options_.level < 0 && IsMultiscalePath(file))
-        options.level = OpenMultiscale(file, options_)->Levels() - 1;
-    o.dataset = LazyDataset::Open(file, options);
+    if (level < 0 && options_.level < 0) {
+        ReadOptions series = options_;
+        const std::string path = ResolveDatasetAddress(address, &series);
+        if (IsMultiscalePath(path)) options.level = OpenMultiscale(path, series)->Levels() - 1;
+    }
+    o.dataset = LazyDataset::Open(address, options);
     o.share = share;
     if (std::string(o.dataset->Kind()) == "multiscale") {
         o.level = o.dataset->Info().level;
@@ -41,7 +44,7 @@ LazyProvider::Open_ LazyProvider::OpenLevel(const std::string &file, int level, 
         zero.level = 0;
         o.levelZero = level == 0 || (level < 0 && o.level == 0)
                           ? o.dataset->Info()
-                          : LazyDataset::Open(file, zero)->Info();
+                          : LazyDataset::Open(address, zero)->Info();
     }
     LazyDataset *ds = o.dataset.get();
     o.cache = std::make_unique<FrameCache>(
@@ -52,7 +55,7 @@ LazyProvider::Open_ LazyProvider::OpenLevel(const std::string &file, int level, 
 
 void LazyProvider::BeginFrame(const Scene &scene) {
     if (options_.level >= 0) return;  // forced: every file opened at that level
-    for (const auto &[file, level] : FrameLevels(scene, *this, -1)) frameLevel_[file] = level;
+    for (const auto &[address, level] : FrameLevels(scene, *this, -1)) frameLevel_[address] = level;
 }
 
 int LazyProvider::LevelOf(const std::string &file) const {
@@ -74,25 +77,28 @@ FrameCache &LazyProvider::Cache(const std::string &file) {
 
 const Volume &LazyProvider::Get(const VolumeRef &ref, int frame) {
     const auto start = std::chrono::steady_clock::now();
-    auto open = open_.find(ref.file);
+    CheckSeries(ref);
+    // A file and series: the key of every lookup below, so series and levels compose.
+    const std::string address = DatasetAddress(ref);
+    auto open = open_.find(address);
     if (open == open_.end()) throw FileError(ref.file, "not opened for the movie");
-    auto fl = frameLevel_.find(ref.file);
+    auto fl = frameLevel_.find(address);
     if (open->second.level >= 0 && fl != frameLevel_.end() && fl->second != open->second.level) {
-        // The view moved to another level: the file's cache now holds that level (the
+        // The view moved to another level: the dataset's cache now holds that level (the
         // frames pinned so far stay alive through their pins).
-        Open_ next = OpenLevel(ref.file, fl->second, open->second.share);
+        Open_ next = OpenLevel(address, fl->second, open->second.share);
         open->second.cache.reset();  // its read-ahead thread reads the dataset: first
         open->second = std::move(next);
     }
     const LazyDataset &ds = *open->second.dataset;
     const int t = ref.frame >= 0 ? ref.frame : frame;
     CheckVolumeRef(ref, t, ds.Channels(), ds.Frames());
-    FramePtr &pin = pins_[{ref.file, t}];
+    FramePtr &pin = pins_[{address, t}];
     if (!pin) {
         try {
-            pin = Cache(ref.file).Get(t);
+            pin = Cache(address).Get(t);
         } catch (...) {
-            pins_.erase({ref.file, t});
+            pins_.erase({address, t});
             getSeconds_ +=
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
             throw;

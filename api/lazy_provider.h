@@ -31,7 +31,8 @@ class LazyProvider : public VolumeProvider {
     LazyProvider(uint64_t budgetBytes, bool readAhead = true, const ReadOptions &options = {})
         : budget_(budgetBytes), readAhead_(readAhead), options_(options) {}
 
-    // Opens every file a movie will use (headers only); the budget is split among them.
+    // Opens every file a movie will use (headers only; files or dataset addresses, as
+    // SceneFiles gives them); the budget is split among them.
     void Open(const std::vector<std::string> &files);
     LazyDataset &Dataset(const std::string &file);
     FrameCache &Cache(const std::string &file);
@@ -39,7 +40,7 @@ class LazyProvider : public VolumeProvider {
 
     const Volume &Get(const VolumeRef &ref, int frame) override;
     void BeginFrame(const Scene &scene) override;
-    // The level a multiresolution file is being read at (-1: not one).
+    // The level a multiresolution file (or dataset address) is read at (-1: not one).
     int LevelOf(const std::string &file) const;
     // Meshes are read once (io/obj.h) and kept for the whole movie.
     const Mesh &GetMesh(const std::string &file) override;
@@ -65,8 +66,9 @@ class LazyProvider : public VolumeProvider {
         DatasetInfo levelZero;  // and their header at level 0
         uint64_t share = 0;     // the cache's budget
     };
-    // A cache over `file` read at `level` (-1: as the options say).
-    Open_ OpenLevel(const std::string &file, int level, uint64_t share);
+    // A cache over a dataset address read at `level` (-1: as the options say).
+    Open_ OpenLevel(const std::string &address, int level, uint64_t share);
+    // By dataset address (a file, or a file and its series), as open_ and pins_.
     std::map<std::string, int> frameLevel_;
     uint64_t budget_;
     bool readAhead_;

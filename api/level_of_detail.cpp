@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <limits>
 
+#include "api/volume_ref.h"
+
 namespace fluoray {
 
 double PixelFootprint(const Camera &camera, const Box &bounds) {
@@ -47,9 +49,9 @@ std::map<std::string, int> FrameLevels(const Scene &scene, VolumeProvider &volum
     for (const Group &g : scene.layers)
         for (const Channel &c : g.channels) {
             if (!g.visible || !c.visible) continue;
-            auto it = infos.find(c.source.file);
-            if (it == infos.end())
-                it = infos.emplace(c.source.file, volumes.Info(c.source.file)).first;
+            const std::string address = DatasetAddress(c.source);
+            auto it = infos.find(address);
+            if (it == infos.end()) it = infos.emplace(address, volumes.Info(address)).first;
             const DatasetInfo &info = it->second;
             const glm::ivec3 size = info.levels.empty() ? info.size : info.levels[0].size;
             const glm::dvec3 spacing =
@@ -61,14 +63,14 @@ std::map<std::string, int> FrameLevels(const Scene &scene, VolumeProvider &volum
         }
     if (!any) return levels;
     const Camera camera = SceneCameraFor(scene, bounds);
-    for (const auto &[file, info] : infos) {
+    for (const auto &[address, info] : infos) {
         if (info.levels.empty()) continue;
         // The voxel sizes the levels are rendered at (level 0's spacing as the header
         // states it after the spacing defaults).
         std::vector<LevelInfo> rendered = info.levels;
         for (size_t l = 0; l < rendered.size(); ++l)
             rendered[l].spacing = LevelSpacing(info, int(l));
-        levels[file] = forced >= 0 ? forced : ChooseLevel(rendered, camera, bounds);
+        levels[address] = forced >= 0 ? forced : ChooseLevel(rendered, camera, bounds);
     }
     return levels;
 }

@@ -36,11 +36,12 @@ double PixelFootprint(const Camera &camera, const Box &bounds);
 // The rule above; 0 for an empty level list.
 int ChooseLevel(const std::vector<LevelInfo> &levels, const Camera &camera, const Box &bounds);
 
-// The level each multiresolution file among `scene`'s visible channels is read at for
-// this frame: `forced` when ≥ 0, else ChooseLevel for the scene's camera over the
-// bounds of every visible channel. Bounds come from the files' headers (volumes.Info):
+// The level each multiresolution dataset among `scene`'s visible channels is read at for
+// this frame, keyed by dataset address (api/volume_ref.h: a file and its series):
+// `forced` when ≥ 0, else ChooseLevel for the scene's camera over the bounds of every
+// visible channel. Bounds come from the datasets' headers (volumes.Info of the address):
 // a multiresolution file spans level 0's extent at every level (LevelSpacing), so the
-// camera does not depend on the level chosen. Files without levels are not listed.
+// camera does not depend on the level chosen. Datasets without levels are not listed.
 std::map<std::string, int> FrameLevels(const Scene &scene, VolumeProvider &volumes, int forced);
 
 // The voxel size level `level` is rendered at: level 0's extent (size × spacing, as

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "api/default_scene.h"
+#include "api/volume_ref.h"
 #include "core/error.h"
 #include "core/text.h"
 #include "io/scene_file.h"
@@ -48,9 +49,11 @@ OpenedScene OpenScene(const std::string &path, VolumeProvider &volumes, ChannelC
 std::vector<std::string> SceneFiles(const Scene &scene) {
     std::vector<std::string> files;
     for (const Group &g : scene.layers)
-        for (const Channel &c : g.channels)
-            if (std::find(files.begin(), files.end(), c.source.file) == files.end())
-                files.push_back(c.source.file);
+        for (const Channel &c : g.channels) {
+            const std::string address = DatasetAddress(c.source);
+            if (std::find(files.begin(), files.end(), address) == files.end())
+                files.push_back(address);
+        }
     return files;
 }
 

@@ -32,7 +32,8 @@ struct OpenedScene {
 OpenedScene OpenScene(const std::string &path, VolumeProvider &volumes,
                       ChannelColors colors = ChannelColors::File);
 
-// Every data file a scene's channels read, in first-use order.
+// Every dataset a scene's channels read, in first-use order: the files, as dataset
+// addresses (io/format.h) where a channel names a series of its own.
 std::vector<std::string> SceneFiles(const Scene &scene);
 
 }  // namespace fluoray

@@ -4,7 +4,21 @@
 
 namespace fluoray {
 
+void CheckSeries(const VolumeRef &ref) {
+    ReadOptions o;
+    try {
+        SelectSeries(ref.series, &o);
+    } catch (const Error &e) {
+        throw FileError(ref.file, e.what());
+    }
+}
+
+std::string DatasetAddress(const VolumeRef &ref) {
+    return DatasetAddress(ref.file, ref.series);
+}
+
 void CheckVolumeRef(const VolumeRef &ref, int t, int channels, int frames) {
+    CheckSeries(ref);
     if (ref.channel < 0 || ref.channel >= channels)
         throw FileError(ref.file, "channel " + std::to_string(ref.channel) + " does not exist (" +
                                       std::to_string(channels) + " channels)");
@@ -18,7 +32,7 @@ const Volume &RespacedVolumes::Get(const Volume &volume, const VolumeRef &ref, i
     if (!(ref.spacing.x > 0.0 && ref.spacing.y > 0.0 && ref.spacing.z > 0.0) ||
         ref.spacing == volume.spacing)
         return volume;
-    const auto key = std::make_tuple(ref.file, ref.channel, t);
+    const auto key = std::make_tuple(DatasetAddress(ref), ref.channel, t);
     auto it = views_.find(key);
     if (it == views_.end() || it->second.spacing != ref.spacing ||
         it->second.bytes.data() != volume.bytes.data()) {

@@ -10,12 +10,21 @@
 
 #include "core/scene.h"
 #include "core/volume.h"
+#include "io/format.h"
 
 namespace fluoray {
 
-// Throws fluoray::Error naming the file when `ref.channel` or time point `t` is not one of
-// its `channels` and `frames`.
+// Throws fluoray::Error naming the file when `ref.series` is not a series selection (an
+// index of at most 2^30 or a name that is not blank), or `ref.channel` or time point `t`
+// is not one of its `channels` and `frames`. Whether the series exists is the reader's
+// to say.
 void CheckVolumeRef(const VolumeRef &ref, int t, int channels, int frames);
+// Throws fluoray::Error naming the file when `ref.series` is not a series selection.
+void CheckSeries(const VolumeRef &ref);
+
+// The dataset address (io/format.h) of a reference: the key the providers read and
+// cache the datasets of a scene's channels by, one per file and series.
+std::string DatasetAddress(const VolumeRef &ref);
 
 // Volumes under a VolumeRef's voxel size, each sharing its original's voxels.
 class RespacedVolumes {

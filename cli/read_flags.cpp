@@ -21,15 +21,10 @@ void AddReadFlags(CLI::App *cmd, ReadFlags &flags) {
 ReadOptions ReadOptionsFromFlags(const ReadFlags &flags) {
     ReadOptions o;
     o.level = flags.level;
-    if (!flags.series.empty()) {
-        int64_t index = 0;
-        if (ParseInt64(flags.series, &index)) {
-            if (index < 0 || index > (int64_t(1) << 30))
-                throw Error("--series: " + flags.series + " is not a series index");
-            o.seriesIndex = int(index);
-        } else {
-            o.seriesName = flags.series;
-        }
+    try {
+        SelectSeries(flags.series, &o);
+    } catch (const Error &e) {
+        throw Error(std::string("--") + e.what());
     }
     if (!flags.spacing.empty()) {
         double v[3] = {0, 0, 0};

@@ -37,6 +37,9 @@ struct VolumeRef {
     int frame = -1;  // −1: the view's frame
     // Voxel size overriding the file's (a FluoRender project's `res`); (0, 0, 0): the file's.
     glm::dvec3 spacing{0.0};
+    // The image of a multi-series file (LIF images, CZI scenes): a 0-based index or a
+    // name, as `fluoray info` lists them; "": the command's --series, else the first.
+    std::string series;
     bool operator==(const VolumeRef &) const = default;
 };
 

@@ -19,10 +19,10 @@
 #include "io/mrc.h"
 #include "io/nd2.h"
 #include "io/nrrd.h"
-#include "io/ome_zarr.h"
 #include "io/oib.h"
 #include "io/oif.h"
 #include "io/ome_tiff.h"
+#include "io/ome_zarr.h"
 #include "io/pvxml.h"
 #include "io/series.h"
 #include "io/slices.h"
@@ -61,8 +61,8 @@ const FormatReader kReaders[] = {
     {"lof", ReadLof},
     {"pvxml", ReadPvxml},
     {"jpeg", ReadPlaneImageFile},
-    {"ims", ReadIms},            // Imaris (HDF5)
-    {"ome-zarr", ReadOmeZarr},   // a directory store
+    {"ims", ReadIms},           // Imaris (HDF5)
+    {"ome-zarr", ReadOmeZarr},  // a directory store
 };
 
 struct Magic {
@@ -86,7 +86,7 @@ const Magic kMagics[] = {
     {"lif", 0, "\x70\0\0\0", 4},  // Leica LIF: the header block's 0x70 (then 0x2A at byte 8)
     {"png", 0, "\x89PNG\r\n\x1a\n", 8},
     {"jpeg", 0, "\xFF\xD8\xFF", 3},
-    {"mrc", 208, "MAP ", 4},  // MRC2014; older maps are known by their extension
+    {"mrc", 208, "MAP ", 4},             // MRC2014; older maps are known by their extension
     {"ims", 0, "\x89HDF\r\n\x1a\n", 8},  // HDF5: fluoray reads Imaris files
 };
 
@@ -103,9 +103,43 @@ const std::pair<const char *, const char *> kExtensions[] = {
 
 }  // namespace
 
+void SelectSeries(const std::string &selection, ReadOptions *o) {
+    if (selection.empty()) return;
+    if (Trim(selection).empty()) throw Error("series: \"" + selection + "\" names no series");
+    int64_t index = 0;
+    if (ParseInt64(selection, &index)) {
+        if (index < 0 || index > (int64_t(1) << 30))
+            throw Error("series: " + selection + " is not a series index");
+        o->seriesIndex = int(index);
+        o->seriesName.clear();
+    } else {
+        o->seriesIndex = 0;
+        o->seriesName = selection;
+    }
+}
+
+constexpr char kSeriesSeparator = '\x1f';
+
+std::string DatasetAddress(const std::string &file, const std::string &series) {
+    return series.empty() ? file : file + kSeriesSeparator + series;
+}
+
+void SplitDatasetAddress(const std::string &address, std::string *file, std::string *series) {
+    const size_t at = address.find(kSeriesSeparator);
+    *file = address.substr(0, at);
+    *series = at == std::string::npos ? "" : address.substr(at + 1);
+}
+
+std::string ResolveDatasetAddress(const std::string &address, ReadOptions *options) {
+    std::string path, series;
+    SplitDatasetAddress(address, &path, &series);
+    SelectSeries(series, options);
+    return path;
+}
+
 std::string DetectFormat(const std::string &path) {
     if (IsZarrPath(path)) return "ome-zarr";  // a directory, or its .zattrs / zarr.json
-    char head[212] = {};  // the farthest magic ends at byte 212 (MRC)
+    char head[212] = {};                      // the farthest magic ends at byte 212 (MRC)
     size_t got = 0;
     {
         std::ifstream in(path, std::ios::binary);
@@ -168,7 +202,9 @@ Dataset ReadDatasetAsStored(const std::string &path, const ReadOptions &options)
 }
 }  // namespace
 
-Dataset ReadDataset(const std::string &path, const ReadOptions &options) {
+Dataset ReadDataset(const std::string &address, const ReadOptions &given) {
+    ReadOptions options = given;
+    const std::string path = ResolveDatasetAddress(address, &options);
     Dataset ds = ReadDatasetAsStored(path, options);
     if (options.defaultSpacing) ApplySpacingDefaults(ds);
     return ds;

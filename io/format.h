@@ -29,6 +29,21 @@ struct ReadOptions {
     int level = -1;
 };
 
+// Sets the series options from a selection as `--series` and scene files give it: a
+// 0-based index (digits) or a name; "" leaves them. Throws fluoray::Error for an index
+// beyond 2^30 or a selection that is only blanks.
+void SelectSeries(const std::string &selection, ReadOptions *options);
+
+// A data file with a series of its own (a scene channel's VolumeRef::series): the one
+// string that names that dataset to ReadDataset, LazyDataset::Open and the volume
+// providers' caches. The file itself when `series` is "", else FILE, the character
+// 0x1F, SERIES (no file name holds a 0x1F).
+std::string DatasetAddress(const std::string &file, const std::string &series);
+// Splits an address into its file and series ("" when it has none).
+void SplitDatasetAddress(const std::string &address, std::string *file, std::string *series);
+// The file of an address, with its series (if any) selected in `options` over theirs.
+std::string ResolveDatasetAddress(const std::string &address, ReadOptions *options);
+
 // The format name used by ReadDataset for this file ("tiff", "nrrd", "czi", ...), decided
 // from the file's magic bytes first and its extension second; "" when unknown.
 std::string DetectFormat(const std::string &path);
@@ -37,7 +52,8 @@ std::string DetectFormat(const std::string &path);
 // extra "calibrated" naming the axes that are) the spec's default spacing (1, 1, 3).
 void ApplySpacingDefaults(Dataset &dataset);
 
-// Reads every channel and time point of a file into memory.
+// Reads every channel and time point of a file into memory. `path` may be a dataset
+// address (above): its series then replaces the options' series.
 Dataset ReadDataset(const std::string &path, const ReadOptions &options = {});
 
 }  // namespace fluoray

@@ -258,11 +258,13 @@ std::unique_ptr<LazyDataset> OpenAsStored(const std::string &path, const ReadOpt
 
 }  // namespace
 
-std::unique_ptr<LazyDataset> LazyDataset::Open(const std::string &path,
+std::unique_ptr<LazyDataset> LazyDataset::Open(const std::string &address,
                                                const ReadOptions &options) {
+    // A dataset address's series replaces the options' (io/format.h).
     // Files are read as stored; the spec's default spacing is applied once here, to the
     // header, and ReadFrame gives every volume the header's spacing (as ReadDataset does).
     ReadOptions stored = options;
+    const std::string path = ResolveDatasetAddress(address, &stored);
     stored.defaultSpacing = false;
     std::unique_ptr<LazyDataset> ds = OpenAsStored(path, stored);
     if (options.defaultSpacing) {

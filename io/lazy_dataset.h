@@ -25,7 +25,7 @@ namespace fluoray {
 
 class LazyDataset {
   public:
-    // Opens `path`: with options.series, a file named like a series member stands for
+    // Opens `path` (or a dataset address, io/format.h): with options.series, a file named like a series member stands for
     // the whole series. Throws fluoray::Error naming the file.
     static std::unique_ptr<LazyDataset> Open(const std::string &path,
                                              const ReadOptions &options = {});

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/text.h"
 #include "io/json_text.h"
 
 namespace fluoray {
@@ -174,6 +175,15 @@ Channel ReadChannel(Reader r, const std::string &baseDir) {
     r.String("file", &c.source.file);
     if (c.source.file.empty()) r.Fail(r.At("file"), "every channel needs a data file");
     c.source.file = Resolve(c.source.file, baseDir);
+    if (r.Has("series")) {  // an index or a name (VolumeRef::series)
+        const json &s = r.Get("series");
+        if (s.is_number_integer() && s.get<long long>() >= 0 && s.get<long long>() <= (1 << 30))
+            c.source.series = std::to_string(s.get<long long>());
+        else if (s.is_string() && !Trim(s.get<std::string>()).empty())
+            c.source.series = s.get<std::string>();
+        else
+            r.Fail(r.At("series"), "expected a series index (0 or more) or a series name");
+    }
     r.Int("channel", &c.source.channel, 0, 1 << 20);
     r.Int("frame", &c.source.frame, -1, 1 << 24);
     r.Vector<3>("spacing", &c.source.spacing, 0.0, 1e9);  // 0: the file's own
@@ -280,6 +290,13 @@ json ChannelJson(const Channel &c) {
     json j;
     j["name"] = c.name;
     j["file"] = c.source.file;
+    if (!c.source.series.empty()) {
+        int64_t index = 0;
+        if (ParseInt64(c.source.series, &index))
+            j["series"] = index;
+        else
+            j["series"] = c.source.series;
+    }
     j["channel"] = c.source.channel;
     j["frame"] = c.source.frame;
     j["spacing"] = {c.source.spacing.x, c.source.spacing.y, c.source.spacing.z};

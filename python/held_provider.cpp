@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "api/volume_ref.h"
 #include "core/error.h"
 #include "io/format.h"
 
@@ -25,7 +26,8 @@ std::shared_ptr<const Dataset> HeldProvider::FindDataset(const std::string &name
 }
 
 const Volume &HeldProvider::Get(const VolumeRef &ref, int frame) {
-    auto it = datasets_.find(ref.file);
+    CheckSeries(ref);
+    auto it = datasets_.find(DatasetAddress(ref));
     if (it == datasets_.end())
         throw Error(ref.file +
                     ": no such dataset in the scene, nor such a file (add data with "

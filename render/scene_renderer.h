@@ -36,7 +36,8 @@ class VolumeProvider {
     // scene). Throws fluoray::Error naming the file; the default has no mesh reader.
     virtual const Mesh &GetMesh(const std::string &file);
     // What a data file holds (size, channels, time points, spacing), from its header
-    // where the provider can. Throws fluoray::Error naming the file; the default has no
+    // where the provider can; `file` may be a dataset address (io/format.h: a file and
+    // one of its series). Throws fluoray::Error naming the file; the default has no
     // reader.
     virtual DatasetInfo Info(const std::string &file);
 

@@ -262,7 +262,7 @@ def main():
         start = time.time()
         deadline = start + 60.0 * args.minutes
         stats = Stats()
-        threads = [threading.Thread(target=client_loop, args=(port, deadline, i, stats))
+        threads = [threading.Thread(target=client_loop, args=(port, deadline, i, stats), daemon=True)
                    for i in range(args.clients)]
         for t in threads:
             t.start()

@@ -2,6 +2,7 @@
 
 #include <chrono>
 
+#include "api/volume_ref.h"
 #include "core/error.h"
 #include "io/mesh_file.h"
 
@@ -97,13 +98,15 @@ VolumeCacheStats VolumeCache::Stats() const {
 
 const Volume &VolumeCache::Pins::Get(const VolumeRef &ref, int frame) {
     const int t = ref.frame >= 0 ? ref.frame : frame;
-    FramePtr &pin = pins_[{ref.file, t}];
+    CheckSeries(ref);
+    const std::string address = DatasetAddress(ref);  // a channel's own series, if any
+    FramePtr &pin = pins_[{address, t}];
     if (!pin) {
         const auto start = std::chrono::steady_clock::now();
         try {
-            pin = cache_.Frame(ref.file, t);
+            pin = cache_.Frame(address, t);
         } catch (...) {
-            pins_.erase({ref.file, t});
+            pins_.erase({address, t});
             throw;
         }
         readMs_ +=
@@ -115,7 +118,7 @@ const Volume &VolumeCache::Pins::Get(const VolumeRef &ref, int frame) {
                                       std::to_string(pin->volumes.size()) + " channels)");
     const Volume &v = pin->volumes[size_t(ref.channel)];
     if (!(ref.spacing.x > 0.0 && ref.spacing.y > 0.0 && ref.spacing.z > 0.0)) return v;
-    auto key = std::make_tuple(ref.file, ref.channel, t);
+    auto key = std::make_tuple(address, ref.channel, t);
     auto it = respaced_.find(key);
     if (it == respaced_.end()) {
         Volume copy = v;

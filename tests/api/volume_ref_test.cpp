@@ -1,8 +1,16 @@
 #include "api/volume_ref.h"
 
+#include <algorithm>
+#include <fstream>
+
 #include <gtest/gtest.h>
 
+#include "api/dataset_provider.h"
+#include "api/lazy_provider.h"
+#include "api/open_scene.h"
 #include "core/error.h"
+#include "io/format.h"
+#include "shared_data.h"
 
 namespace fluoray {
 namespace {
@@ -67,6 +75,64 @@ TEST(CheckVolumeRef, NamesTheFileAndWhatIsMissing) {
         FAIL();
     } catch (const Error &e) {
         EXPECT_EQ(std::string(e.what()), "f.tif: time point 3 does not exist (3 time points)");
+    }
+}
+
+// Channels of one file showing different series (VolumeRef::series): the shared CZI's two
+// scenes side by side in one scene, through both providers, equal to reading each scene
+// alone with --series; a bad selection names the file.
+bool SameVoxels(const Volume &a, const Volume &b) {
+    return a.size == b.size && a.type == b.type && a.bytes.size() == b.bytes.size() &&
+           std::equal(a.bytes.data(), a.bytes.data() + a.bytes.size(), b.bytes.data());
+}
+
+TEST(VolumeRef, ChannelsOfOneFileShowTheirOwnSeries) {
+    // MANIFEST.tsv: 2 scenes of 251x251x2.
+    const std::string czi = std::string(FLUORAY_DATA_DIR) + "/neubias_xyz__multiple_images.czi";
+    if (!std::ifstream(czi)) FLUORAY_SKIP_WITHOUT_SHARED("shared data absent: " << czi);
+    ReadOptions second;
+    second.seriesIndex = 1;
+    const Dataset scene0 = ReadDataset(czi), scene1 = ReadDataset(czi, second);
+    ASSERT_FALSE(SameVoxels(scene0.At(0, 0), scene1.At(0, 0)));
+    Scene scene;
+    Group g;
+    for (const char *series : {"", "1"}) {
+        Channel c;
+        c.source = VolumeRef{czi, 0, -1};
+        c.source.series = series;
+        g.channels.push_back(c);
+    }
+    scene.layers.push_back(g);
+    const VolumeRef first = g.channels[0].source, other = g.channels[1].source;
+    EXPECT_EQ(SceneFiles(scene), (std::vector<std::string>{czi, DatasetAddress(czi, "1")}));
+    DatasetProvider eager;
+    EXPECT_TRUE(SameVoxels(eager.Get(first, 0), scene0.At(0, 0)));
+    EXPECT_TRUE(SameVoxels(eager.Get(other, 0), scene1.At(0, 0)));
+    LazyProvider lazy(64 << 20, false);
+    lazy.Open(SceneFiles(scene));
+    EXPECT_TRUE(SameVoxels(lazy.Get(first, 0), scene0.At(0, 0)));
+    EXPECT_TRUE(SameVoxels(lazy.Get(other, 0), scene1.At(0, 0)));
+    VolumeRef missing = other;
+    missing.series = "7";
+    try {
+        eager.Get(missing, 0);
+        ADD_FAILURE() << "series 7 read";
+    } catch (const Error &e) {
+        EXPECT_NE(std::string(e.what()).find(czi), std::string::npos) << e.what();
+    }
+}
+
+TEST(VolumeRef, CheckVolumeRefRefusesABlankSeries) {
+    VolumeRef ref{"a.lif", 0, -1};
+    EXPECT_NO_THROW(CheckVolumeRef(ref, 0, 1, 1));
+    ref.series = "Folder/Stack";
+    EXPECT_NO_THROW(CheckVolumeRef(ref, 0, 1, 1));
+    ref.series = "  ";
+    try {
+        CheckVolumeRef(ref, 0, 1, 1);
+        ADD_FAILURE() << "a blank series passed";
+    } catch (const Error &e) {
+        EXPECT_NE(std::string(e.what()).find("a.lif: series"), std::string::npos) << e.what();
     }
 }
 

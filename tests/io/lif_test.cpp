@@ -174,6 +174,27 @@ TEST(Lif, SeriesListedAndPickedByIndexAndName) {
     }
 }
 
+// A dataset address (io/format.h) carries its own series, over the options' one.
+TEST(Lif, DatasetAddressPicksItsSeries) {
+    testing::TempDir dir;
+    const std::string p = dir / "a.lif";
+    testing::WriteFile(p, WriteLif({XzScan(), Stack16(), Lambda()}));
+    std::string file, series;
+    SplitDatasetAddress(DatasetAddress(p, "Stack16"), &file, &series);
+    EXPECT_EQ(file, p);
+    EXPECT_EQ(series, "Stack16");
+    EXPECT_EQ(DatasetAddress(p, ""), p);
+    ReadOptions o;
+    o.seriesIndex = 2;  // the lambda sweep, overridden by the address
+    EXPECT_EQ(ReadDataset(DatasetAddress(p, "Stack16"), o).info.size, glm::ivec3(4, 3, 2));
+    EXPECT_EQ(ReadDataset(DatasetAddress(p, "1")).At(1, 0).Value(3, 2, 1),
+              float(100 + 3 + 20 + 100 + 1000));
+    EXPECT_EQ(ReadDataset(DatasetAddress(p, "1")).info.path, p);
+    EXPECT_TRUE(ThrowsWith([&] { ReadDataset(DatasetAddress(p, "5")); },
+                           "series 5 requested, the file has 3"));
+    EXPECT_TRUE(ThrowsWith([&] { SelectSeries(" ", &o); }, "names no series"));
+}
+
 TEST(Lif, UnrenderableImagesRefusedWithWhy) {
     testing::TempDir dir;
     const std::string p = dir / "a.lif";

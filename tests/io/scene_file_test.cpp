@@ -45,6 +45,7 @@ Scene Unusual() {
     c.clip = Box{glm::vec3(0.1f, 0.0f, 0.2f), glm::vec3(0.9f, 1.0f, 0.7f)};
     g.channels = {c, c};
     g.channels[1].visible = false;
+    g.channels[1].source.series = "TileScan_001";
     s.layers.push_back(g);
     Group bare;
     bare.bareChannel = true;
@@ -86,6 +87,28 @@ TEST(SceneFile, MinimalSceneTakesDefaults) {
     EXPECT_FLOAT_EQ(c.tf.gamma3d, 0.7f);  // FluoRender's shipped default
     EXPECT_FLOAT_EQ(s.viewTone.brightness.r, 1.135f);
     EXPECT_EQ(s.mode, GroupMode::Composite);
+}
+
+// "series": an index (written back as a number) or a name; anything else is an error.
+TEST(SceneFile, ChannelsPickTheirSeries) {
+    const Scene s = ParseScene(
+        R"({"version": 1, "layers": [{"group": {"channels": [{"file": "a.lif", "series": 2},
+           {"file": "a.lif", "series": "Folder/Stack"}, {"file": "a.lif"}]}}]})",
+        "s.json", "");
+    const auto &ch = s.layers[0].channels;
+    EXPECT_EQ(ch[0].source.series, "2");
+    EXPECT_EQ(ch[1].source.series, "Folder/Stack");
+    EXPECT_EQ(ch[2].source.series, "");
+    const std::string out = SceneToJson(s);
+    EXPECT_NE(out.find("\"series\": 2"), std::string::npos) << out;
+    EXPECT_EQ(ParseScene(out, "s.json", ""), s);
+    for (const char *bad : {"-1", "1.5", "\"  \"", "true", "[0]"})
+        EXPECT_NE(ErrorOf(std::string(R"({"version": 1, "layers": [{"channel": {"file": "a",
+                                          "series": )") +
+                          bad + "}}]}")
+                      .find("/layers/0/channel/series: expected a series index"),
+                  std::string::npos)
+            << bad;
 }
 
 TEST(SceneFile, ErrorsNameTheJsonPath) {
