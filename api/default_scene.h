@@ -13,7 +13,7 @@ namespace fluoray {
 
 // Where the default channel colours come from.
 //   File: a channel whose file states its colour (ChannelInfo::hasColor: LIF and LOF LUTs,
-//         CZI, LSM, ND2, OME-TIFF and OME-Zarr channel colours, RGB slices) shows that
+//         CZI, LSM, ND2, OME-TIFF, OME-Zarr and Imaris channel colours, RGB slices) shows that
 //         colour; every other channel, and a stated black (which would hide it), takes
 //         FluoRender's colour for its place in the scene.
 //   Spec: FluoRender's colours for every channel (spec section 7: one channel white;

@@ -53,7 +53,7 @@ const Volume &HeldProvider::Get(const VolumeRef &ref, int frame) {
     if (spacing == v.spacing && headerMax == v.headerMax && rangeMin == v.rangeMin &&
         rangeMax == v.rangeMax)
         return v;
-    auto key = std::make_tuple(ref.file, ref.channel, t, spacing.x, spacing.y, spacing.z,
+    auto key = std::make_tuple(DatasetAddress(ref), ref.channel, t, spacing.x, spacing.y, spacing.z,
                                fixed ? rangeFrame : -1);
     auto found = adjusted_.find(key);
     if (found != adjusted_.end()) return found->second;
