@@ -19,7 +19,7 @@
 #
 # `minimize` merges build-fuzz/corpus/<target>/ into the smallest set of files of at most
 # 16 KiB covering what it covers (libFuzzer -merge=1) and replaces the kept corpus with it,
-# keeping regress_* and valid_* files.
+# keeping regress_* and valid* files.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -81,7 +81,7 @@ for t in "${TARGETS[@]}"; do
     fresh="build-fuzz/minimized/$t"; rm -rf "$fresh"; mkdir -p "$fresh"
     nice -n "$NICE" "$bin" -merge=1 -max_len=16384 -rss_limit_mb=2048 -malloc_limit_mb=1024 \
         -timeout=10 "$fresh" "$kept" "$work" > "build-fuzz/$t.merge.log" 2>&1
-    find "$kept" -type f ! -name 'regress_*' ! -name 'valid_*' -delete
+    find "$kept" -type f ! -name 'regress_*' ! -name 'valid*' -delete
     have=" $(for k in "$kept"/*; do sha1sum "$k" | cut -c1-40; done | tr '\n' ' ')"
     for f in "$fresh"/*; do
       [ -f "$f" ] || continue
