@@ -12,6 +12,7 @@
 #include "api/auto_contrast.h"
 #include "api/dataset_json.h"
 #include "api/default_scene.h"
+#include "api/volume_ref.h"
 #include "core/error.h"
 #include "core/parallel.h"
 #include "io/format.h"
@@ -407,7 +408,7 @@ Scene Service::CheckedScene(const json &clientScene) {
     for (const ChannelAt &c : Channels(scene)) {
         fluoray::DatasetInfo info;
         try {
-            info = cache_.Info(c.channel->source.file);
+            info = cache_.Info(DatasetAddress(c.channel->source));  // its own series
         } catch (const Error &e) {
             throw ApiError(422, e.what(), c.path + "/file");
         }

@@ -1,6 +1,7 @@
 // Both providers over a multiresolution file: the level each frame reads follows the
 // level-of-detail rule for the frame's view (image size, zoom), a forced level wins,
-// and the image of the chosen level equals the image of that level read on its own.
+// and the image of the chosen level equals the image of that level read on its own;
+// a store's series (bioformats2raw) each follow their own levels in one scene.
 #include <cstring>
 
 #include <gtest/gtest.h>
@@ -9,6 +10,7 @@
 #include "api/default_scene.h"
 #include "api/lazy_provider.h"
 #include "api/level_of_detail.h"
+#include "api/open_scene.h"
 #include "io/zarr_writer.h"
 
 namespace fluoray {
@@ -16,24 +18,37 @@ namespace {
 
 using namespace fluoray::testing;
 
-// 64 x 64 x 8 voxels of 1 um at level 0, halved in x and y twice (scales 1, 2, 4).
-std::string WritePyramid(const TempDir &dir) {
-    const std::string img = dir / "pyr.zarr";
+// The voxel at (x, y, z) of level l of image `offset`.
+uint64_t PyramidValue(const std::vector<int64_t> &i, int l, int offset) {
+    return uint64_t((i[0] * 20 + i[1] * 3 + i[2] * 2 + 60 * l + offset) % 256);
+}
+
+// 64 x 64 x 8 voxels of 1 um at level 0, halved in x and y levels - 1 times (scales 1, 2,
+// 4), values PyramidValue(offset).
+std::string WritePyramid(const std::string &img, int levels = 3, int offset = 0) {
     const nlohmann::json axes =
         nlohmann::json::array({{{"name", "z"}, {"type", "space"}, {"unit", "micrometer"}},
                                {{"name", "y"}, {"type", "space"}, {"unit", "micrometer"}},
                                {{"name", "x"}, {"type", "space"}, {"unit", "micrometer"}}});
-    for (int l = 0; l < 3; ++l) {
+    std::vector<std::string> paths;
+    std::vector<std::vector<double>> scales;
+    for (int l = 0; l < levels; ++l) {
         ZarrSpec s;
         s.codec = "zlib";
         s.shape = {8, 64 >> l, 64 >> l};
         s.chunks = {4, 16, 16};
-        WriteZarrArray(img + "/" + std::to_string(l), s, [l](const std::vector<int64_t> &i) {
-            return uint64_t((i[0] * 20 + i[1] * 3 + i[2] * 2 + 60 * l) % 256);
-        });
+        WriteZarrArray(
+            img + "/" + std::to_string(l), s,
+            [l, offset](const std::vector<int64_t> &i) { return PyramidValue(i, l, offset); });
+        paths.push_back(std::to_string(l));
+        scales.push_back({1.0, double(1 << l), double(1 << l)});
     }
-    WriteOmeZarrGroup(img, axes, {"0", "1", "2"}, {{1, 1, 1}, {1, 2, 2}, {1, 4, 4}});
+    WriteOmeZarrGroup(img, axes, paths, scales);
     return img;
+}
+
+std::string WritePyramid(const TempDir &dir) {
+    return WritePyramid(dir / "pyr.zarr");
 }
 
 Scene SceneOf(VolumeProvider &p, const std::string &img, int pixels, double zoom) {
@@ -109,6 +124,57 @@ TEST(MultiscaleProvider, MovieFramesSwitchLevels) {
         last = level;
         p.ReleaseFrames();
     }
+}
+
+// A bioformats2raw store of two series: series 0 with three levels, series 1 with two
+// and its values offset by 100. One scene shows both as two channels; at 16 pixels
+// (4 um per pixel) each reads its own coarsest level, 2 and 1, and its own voxels.
+TEST(MultiscaleProvider, SeriesOfOneStoreFollowTheirOwnLevels) {
+    TempDir dir;
+    const std::string root = dir / "b2r.zarr";
+    WritePyramid(root + "/0", 3, 0);
+    WritePyramid(root + "/1", 2, 100);
+    WriteFile(root + "/.zattrs", std::string("{\"bioformats2raw.layout\": 3}"));
+    WriteFile(root + "/.zgroup", std::string("{\"zarr_format\": 2}"));
+    Scene scene;
+    scene.width = scene.height = 16;
+    Group g;
+    for (const char *series : {"0", "1"}) {
+        Channel c;
+        c.source = VolumeRef{root, 0, -1};
+        c.source.series = series;
+        g.channels.push_back(c);
+    }
+    scene.layers.push_back(g);
+    const VolumeRef ref0 = g.channels[0].source, ref1 = g.channels[1].source;
+    const std::string a0 = DatasetAddress(ref0), a1 = DatasetAddress(ref1);
+    // Voxel (5, 3, 2) of the level each series is read at.
+    auto expect = [](const Volume &v, int level, int offset) {
+        EXPECT_EQ(v.size.x, 64 >> level);
+        EXPECT_DOUBLE_EQ(v.size.x * v.spacing.x, 64.0);  // level 0's extent
+        EXPECT_EQ(v.Value(5, 3, 2), float(PyramidValue({2, 3, 5}, level, offset)));
+    };
+
+    DatasetProvider eager;
+    EXPECT_EQ(eager.Info(a0).levels.size(), 3u);
+    EXPECT_EQ(eager.Info(a1).levels.size(), 2u);
+    eager.BeginFrame(scene);
+    expect(eager.Get(ref0, 0), 2, 0);
+    expect(eager.Get(ref1, 0), 1, 100);
+    EXPECT_EQ(eager.LevelOf(a0), 2);
+    EXPECT_EQ(eager.LevelOf(a1), 1);
+
+    LazyProvider lazy(uint64_t(64) << 20, false);
+    lazy.Open(SceneFiles(scene));
+    EXPECT_EQ(lazy.LevelOf(a0), 2);  // the coarsest, before any frame
+    EXPECT_EQ(lazy.LevelOf(a1), 1);
+    scene.width = scene.height = 64;  // 1 um per pixel: level 0 for both
+    lazy.BeginFrame(scene);
+    expect(lazy.Get(ref0, 0), 0, 0);
+    expect(lazy.Get(ref1, 0), 0, 100);
+    EXPECT_EQ(lazy.LevelOf(a0), 0);
+    EXPECT_EQ(lazy.LevelOf(a1), 0);
+    lazy.ReleaseFrames();
 }
 
 }  // namespace

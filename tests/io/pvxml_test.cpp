@@ -1,7 +1,8 @@
 // PrairieView PVXML: PVScan files written here in the 5.x and 4.x forms, with one TIFF per
 // plane and channel written by libtiff, read back against the values written; z spacing
 // from the frames' positions, x/y from micronsPerPixel; a timed series as time points;
-// missing planes and broken XML give errors that say which.
+// missing planes and broken XML give errors that say which; the 5.x scan against
+// ElementTree and tifffile (python3-tifffile) at test time.
 #include "io/pvxml.h"
 
 #include <gtest/gtest.h>
@@ -9,6 +10,7 @@
 #include "core/text.h"
 #include "io/format.h"
 #include "io/io_test_util.h"
+#include "io/python_decoder.h"
 #include "io/test_util.h"
 
 namespace fluoray {
@@ -96,6 +98,31 @@ TEST(Pvxml, Version5ZSeriesOfCycles) {
     EXPECT_DOUBLE_EQ(d.info.spacing.z, 2.5);
     EXPECT_TRUE(d.info.spacingFromFile);
     EXPECT_EQ(d.info.channelInfo[1].name, "Ch2");
+
+    // Against an independent reading: Python's ElementTree for the scan's order and
+    // tifffile for each plane; it prints, per File, cycle, channel, frame and the pixels.
+    if (!testing::PythonHas("tifffile")) GTEST_SKIP() << "python3-tifffile absent";
+    bool ok = false;
+    const std::string out = testing::RunPython(
+        "import sys, os, tifffile, xml.etree.ElementTree as ET\n"
+        "root = ET.parse(sys.argv[1]).getroot()\n"
+        "for t, seq in enumerate(root.iter(\"Sequence\")):\n"
+        "    for z, fr in enumerate(seq.iter(\"Frame\")):\n"
+        "        for f in fr.iter(\"File\"):\n"
+        "            a = tifffile.imread(os.path.join(os.path.dirname(sys.argv[1]), "
+        "f.get(\"filename\")))\n"
+        "            print(t, int(f.get(\"channel\")) - 1, z, *a.ravel().tolist())\n",
+        {p}, &ok);
+    ASSERT_TRUE(ok) << out;
+    const std::vector<double> v = testing::ParseNumbers(out);
+    const size_t row = 3 + kW * kH;
+    ASSERT_EQ(v.size(), row * 2 * 2 * 3);
+    for (size_t r = 0; r < v.size(); r += row) {
+        const int t = int(v[r]), c = int(v[r + 1]), z = int(v[r + 2]);
+        for (int i = 0; i < kW * kH; ++i)
+            ASSERT_EQ(d.At(c, t).Value(i % kW, i / kW, z), float(v[r + 3 + size_t(i)]))
+                << "t" << t << " c" << c << " z" << z << " pixel " << i;
+    }
 }
 
 TEST(Pvxml, Version4TimedSeriesIsTimePoints) {

@@ -197,6 +197,61 @@ TEST_F(ServiceTest, FrameIsTheLibrarysRenderOfTheSessionScene) {
     EXPECT_EQ(uint8_t(p.body[1]), 0xD8);
 }
 
+// A channel's own series (scene "series"): its channels and time points are checked
+// against that series, and the frame reads it. A bioformats2raw OME-Zarr store written
+// here by hand (uncompressed chunks): series 0 has one channel, series 1 two.
+void WriteSeriesStore(const std::string &root) {
+    const json axes = json::array({{{"name", "c"}, {"type", "channel"}},
+                                   {{"name", "z"}, {"type", "space"}},
+                                   {{"name", "y"}, {"type", "space"}},
+                                   {{"name", "x"}, {"type", "space"}}});
+    for (int i = 0; i < 2; ++i) {
+        const std::string img = root + "/" + std::to_string(i);
+        const int channels = i + 1;
+        std::filesystem::create_directories(img + "/0");
+        std::ofstream(img + "/.zgroup") << R"({"zarr_format": 2})";
+        std::ofstream(img + "/.zattrs")
+            << json({{"multiscales",
+                      {{{"version", "0.4"},
+                        {"axes", axes},
+                        {"datasets",
+                         {{{"path", "0"},
+                           {"coordinateTransformations",
+                            {{{"type", "scale"}, {"scale", {1, 1, 1, 1}}}}}}}}}}}})
+                   .dump();
+        const json shape = {channels, 4, 8, 8};
+        std::ofstream(img + "/0/.zarray") << json({{"zarr_format", 2},
+                                                   {"shape", shape},
+                                                   {"chunks", shape},
+                                                   {"dtype", "|u1"},
+                                                   {"fill_value", 0},
+                                                   {"order", "C"},
+                                                   {"filters", nullptr},
+                                                   {"compressor", nullptr}})
+                                                 .dump();
+        std::ofstream chunk(img + "/0/0.0.0.0", std::ios::binary);
+        for (int v = 0; v < channels * 4 * 8 * 8; ++v) chunk.put(char(v % 5 == 0 ? 200 : 20));
+    }
+    std::ofstream(root + "/.zgroup") << R"({"zarr_format": 2})";
+    std::ofstream(root + "/.zattrs") << R"({"bioformats2raw.layout": 3})";
+}
+
+TEST_F(ServiceTest, ChannelsAreCheckedAgainstTheirOwnSeries) {
+    WriteSeriesStore(dir_ / "data/b2r.zarr");
+    Service s(Options());
+    const std::string id = Open(s, "b2r.zarr");
+    const std::string at = "/api/sessions/" + id + "/scene";
+    Response ok = s.Handle(Req(
+        "PATCH", at, R"({"layers": [{"group": {"channels": [{"series": "1", "channel": 1}]}}]})"));
+    ASSERT_EQ(ok.status, 200) << ok.body;
+    Response frame = s.Handle(Req("GET", "/api/sessions/" + id + "/frame?size=16x16&format=png"));
+    EXPECT_EQ(frame.status, 200) << frame.body;
+    Response bad = s.Handle(Req(
+        "PATCH", at, R"({"layers": [{"group": {"channels": [{"series": "0", "channel": 1}]}}]})"));
+    EXPECT_EQ(bad.status, 400) << bad.body;
+    EXPECT_EQ(Json(bad)["field"], "/layers/0/group/channels/0/channel") << bad.body;
+}
+
 TEST_F(ServiceTest, FrameParametersAreValidated) {
     Service s(Options());
     std::string at = "/api/sessions/" + Open(s) + "/frame";
