@@ -20,22 +20,44 @@ void Count(const T *data, size_t n, float scale, float bias, float s, uint64_t *
 
 }  // namespace
 
-std::vector<uint64_t> ScaledValueHistogram(const Volume &volume) {
-    std::vector<uint64_t> bins(kHistogramBins, 0);
-    const ValueNormalization norm = Normalization(volume);
-    const float s = ScalarScale(volume);
+namespace {
+
+void CountInto(const Volume &volume, const Volume &normalized, uint64_t *bins) {
+    const ValueNormalization norm = Normalization(normalized);
+    const float s = ScalarScale(normalized);
     const size_t n = volume.VoxelCount();
     switch (volume.type) {
         case VoxelType::U8:
-            Count(volume.Data<uint8_t>(), n, norm.scale, norm.bias, s, bins.data());
+            Count(volume.Data<uint8_t>(), n, norm.scale, norm.bias, s, bins);
             break;
         case VoxelType::U16:
-            Count(volume.Data<uint16_t>(), n, norm.scale, norm.bias, s, bins.data());
+            Count(volume.Data<uint16_t>(), n, norm.scale, norm.bias, s, bins);
             break;
         case VoxelType::F32:
-            Count(volume.Data<float>(), n, norm.scale, norm.bias, s, bins.data());
+            Count(volume.Data<float>(), n, norm.scale, norm.bias, s, bins);
             break;
     }
+}
+
+}  // namespace
+
+std::vector<uint64_t> ScaledValueHistogram(const Volume &volume) {
+    std::vector<uint64_t> bins(kHistogramBins, 0);
+    CountInto(volume, volume, bins.data());
+    return bins;
+}
+
+std::vector<uint64_t> ScaledValueHistogram(const BrickSource &source, const VolumeHeader &header,
+                                           uint64_t slabBytes) {
+    std::vector<uint64_t> bins(kHistogramBins, 0);
+    const Volume normalized = ShapeOnly(header);
+    const glm::ivec3 size = header.size;
+    const uint64_t plane = uint64_t(size.x) * uint64_t(size.y) * VoxelBytes(header.type);
+    const int slab = int(std::clamp<uint64_t>(plane ? slabBytes / plane : 1, 1, uint64_t(size.z)));
+    for (int z = 0; z < size.z; z += slab)
+        CountInto(source.Read({glm::ivec3(0, 0, z),
+                               glm::ivec3(size.x, size.y, std::min(z + slab, size.z))}),
+                  normalized, bins.data());
     return bins;
 }
 
@@ -69,11 +91,23 @@ void ApplyContrastWindow(const ContrastWindow &window, TransferFunction *tf) {
     tf->offset = std::clamp(window.high, 1e-4f, 1.0f);
 }
 
-void AutoContrast(Scene &scene, VolumeProvider &volumes, double percent) {
+void AutoContrast(Scene &scene, VolumeProvider &volumes, double percent,
+                  uint64_t memoryBudgetBytes) {
     for (Group &g : scene.layers)
         for (Channel &c : g.channels) {
-            const Volume &v =
-                volumes.Get(c.source, c.source.frame >= 0 ? c.source.frame : scene.frame);
+            const int t = c.source.frame >= 0 ? c.source.frame : scene.frame;
+            std::shared_ptr<const BrickSource> src =
+                memoryBudgetBytes > 0 ? volumes.Bricks(c.source, t) : nullptr;
+            if (src && !src->Resident() && src->Header().Bytes() > memoryBudgetBytes) {
+                // Out of core: the range pass, then the counts, slab by slab.
+                const uint64_t slab = std::max<uint64_t>(memoryBudgetBytes / 4, 1);
+                VolumeHeader h = src->Header();
+                if (!h.rangeKnown) MeasureRange(*src, &h, slab);
+                ApplyContrastWindow(PercentileWindow(ScaledValueHistogram(*src, h, slab), percent),
+                                    &c.tf);
+                continue;
+            }
+            const Volume &v = volumes.Get(c.source, t);
             ApplyContrastWindow(PercentileWindow(ScaledValueHistogram(v), percent), &c.tf);
         }
 }

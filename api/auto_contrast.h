@@ -46,9 +46,17 @@ ContrastWindow PercentileWindow(const std::vector<uint64_t> &histogram, double p
 // low and offset from a window, as above.
 void ApplyContrastWindow(const ContrastWindow &window, TransferFunction *tf);
 
+// The same histogram of a volume read from `source` in z slabs of at most `slabBytes`
+// (one plane at least), `header` carrying the volume's value range (MeasureRange): the
+// out-of-core path's, equal to the whole volume's.
+std::vector<uint64_t> ScaledValueHistogram(const BrickSource &source, const VolumeHeader &header,
+                                           uint64_t slabBytes);
+
 // Every channel of a scene (at its time point) fitted as above. Throws fluoray::Error
-// from the provider when a volume cannot be read, or for percent outside [0, 50).
+// from the provider when a volume cannot be read, or for percent outside [0, 50). A
+// volume over `memoryBudgetBytes` (> 0) with a brick source (VolumeProvider::Bricks) is
+// counted in slabs of a quarter of the budget, never loaded whole.
 void AutoContrast(Scene &scene, VolumeProvider &volumes,
-                  double percent = kDefaultAutoContrastPercent);
+                  double percent = kDefaultAutoContrastPercent, uint64_t memoryBudgetBytes = 0);
 
 }  // namespace fluoray

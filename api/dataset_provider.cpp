@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "io/format.h"
+#include "io/lazy_dataset.h"
 #include "io/mesh_file.h"
 
 namespace fluoray {
@@ -36,6 +37,16 @@ bool DatasetProvider::IsMultiscale(const std::string &address) {
 }
 
 DatasetInfo DatasetProvider::Info(const std::string &address) {
+    if (budget_ > 0 && !datasets_.count(address) && !IsMultiscale(address)) {
+        // Headers only for a volume the out-of-core path will read brick by brick.
+        VolumeRef ref;
+        SplitDatasetAddress(address, &ref.file, &ref.series);
+        if (bricks_.Get(ref, 0)) {
+            ReadOptions o = options_;
+            const std::string path = ResolveDatasetAddress(address, &o);
+            return LazyDataset::Open(path, o)->Info();
+        }
+    }
     if (!IsMultiscale(address) || datasets_.count(address)) return Load(address).info;
     auto it = headers_.find(address);
     if (it == headers_.end()) {

@@ -8,6 +8,7 @@
 #include <string>
 #include <tuple>
 
+#include "api/file_bricks.h"
 #include "api/volume_ref.h"
 #include "core/dataset.h"
 #include "io/format.h"
@@ -18,7 +19,11 @@ namespace fluoray {
 class DatasetProvider : public VolumeProvider {
   public:
     // `options` apply to every file read (series, scene, f32 range, default spacing).
-    explicit DatasetProvider(const ReadOptions &options = {}) : options_(options) {}
+    // A file with a brick reader whose voxels exceed `memoryBudgetBytes` (> 0) is never
+    // read whole by Info: its header comes from the file's headers (io/lazy_dataset.h),
+    // and the renderer reads it through Bricks (the out-of-core path).
+    explicit DatasetProvider(const ReadOptions &options = {}, uint64_t memoryBudgetBytes = 0)
+        : options_(options), budget_(memoryBudgetBytes), bricks_(options, memoryBudgetBytes) {}
     // Reads (once) and returns the dataset of a file or a dataset address (io/format.h).
     const Dataset &Load(const std::string &file);
     // Registers a dataset made in memory (the demo's phantom) under a name.
@@ -31,6 +36,9 @@ class DatasetProvider : public VolumeProvider {
     // The level a multiresolution file (or dataset address) was last read at (-1: none
     // yet, or not one).
     int LevelOf(const std::string &file) const;
+    std::shared_ptr<const BrickSource> Bricks(const VolumeRef &ref, int frame) override {
+        return bricks_.Get(ref, frame);
+    }
 
   private:
     // Every map is keyed by dataset address (a file, or a file and its series), so that a
@@ -41,6 +49,8 @@ class DatasetProvider : public VolumeProvider {
     std::map<std::string, int> frameLevel_;       // the level this frame reads
     std::map<std::string, std::pair<int, Dataset>> levelData_;  // the level read, per address
     ReadOptions options_;
+    uint64_t budget_ = 0;
+    FileBricks bricks_;
     std::map<std::string, Dataset> datasets_;
     std::map<std::string, Mesh> meshes_;
     RespacedVolumes respaced_;  // VolumeRefs that override the voxel size

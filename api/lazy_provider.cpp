@@ -47,9 +47,10 @@ LazyProvider::Open_ LazyProvider::OpenLevel(const std::string &address, int leve
                           : LazyDataset::Open(address, zero)->Info();
     }
     LazyDataset *ds = o.dataset.get();
+    // A file the out-of-core path reads brick by brick is not read ahead whole.
     o.cache = std::make_unique<FrameCache>(
         ds->Frames(), [ds](int t) { return ds->ReadFrame(t); }, share, ds->FrameBytes(),
-        readAhead_);
+        readAhead_ && !Bricked(address));
     return o;
 }
 

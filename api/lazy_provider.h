@@ -18,6 +18,7 @@
 #include <utility>
 #include <vector>
 
+#include "api/file_bricks.h"
 #include "api/volume_ref.h"
 #include "io/frame_cache.h"
 #include "io/lazy_dataset.h"
@@ -28,8 +29,16 @@ namespace fluoray {
 class LazyProvider : public VolumeProvider {
   public:
     // `options` apply to every file opened (series, slice spacing, f32 range, ...).
-    LazyProvider(uint64_t budgetBytes, bool readAhead = true, const ReadOptions &options = {})
-        : budget_(budgetBytes), readAhead_(readAhead), options_(options) {}
+    // `memoryBudgetBytes` (> 0): the renderer's out-of-core budget (RenderOptions); a file
+    // whose channel volumes exceed it and that has a brick reader is never read ahead
+    // whole (the renderer reads its bricks through Bricks).
+    LazyProvider(uint64_t budgetBytes, bool readAhead = true, const ReadOptions &options = {},
+                 uint64_t memoryBudgetBytes = 0)
+        : budget_(budgetBytes),
+          readAhead_(readAhead),
+          options_(options),
+          memoryBudget_(memoryBudgetBytes),
+          bricks_(options, memoryBudgetBytes) {}
 
     // Opens every file a movie will use (headers only; files or dataset addresses, as
     // SceneFiles gives them); the budget is split among them.
@@ -46,6 +55,16 @@ class LazyProvider : public VolumeProvider {
     const Mesh &GetMesh(const std::string &file) override;
     // Opens the file (headers only) if the movie has not yet.
     DatasetInfo Info(const std::string &file) override;
+    std::shared_ptr<const BrickSource> Bricks(const VolumeRef &ref, int frame) override {
+        return bricks_.Get(ref, frame);
+    }
+    // Whether the renderer reads `file` brick by brick (over the memory budget, with a
+    // brick reader): its frames are then never read whole (no read-ahead, no range fix).
+    bool Bricked(const std::string &address) {
+        VolumeRef ref;
+        SplitDatasetAddress(address, &ref.file, &ref.series);
+        return bricks_.Get(ref, 0) != nullptr;
+    }
     // Lets go of the frames handed out since the last call (call between movie frames).
     void ReleaseFrames() {
         pins_.clear();
@@ -73,6 +92,8 @@ class LazyProvider : public VolumeProvider {
     uint64_t budget_;
     bool readAhead_;
     ReadOptions options_;
+    uint64_t memoryBudget_ = 0;
+    FileBricks bricks_;
     std::vector<std::string> files_;
     std::map<std::string, Open_> open_;
     std::map<std::pair<std::string, int>, FramePtr> pins_;

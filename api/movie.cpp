@@ -39,6 +39,8 @@ std::vector<int> Upcoming(const std::vector<Scene> &plan, const std::vector<bool
 // Fixes every file's value range from the first planned time point that reads.
 void FixMovieRanges(const std::vector<Scene> &plan, LazyProvider &volumes, bool skipBadFrames) {
     for (const std::string &f : volumes.Files()) {
+        // Out of core: each time point's range is measured with its bricks.
+        if (volumes.Bricked(f)) continue;
         std::string lastError;
         bool fixed = false;
         for (size_t i = 0; i < plan.size() && !fixed; ++i) {

@@ -205,7 +205,8 @@ void AddMovieCommand(CLI::App &app) {
 #endif
         const uint64_t budget =
             mo->cacheMb >= 0.0 ? uint64_t(mo->cacheMb * 1048576.0) : DefaultCacheBytes();
-        LazyProvider provider(budget, !mo->noReadAhead, ReadOptionsFromFlags(*read));
+        LazyProvider provider(budget, !mo->noReadAhead, ReadOptionsFromFlags(*read),
+                              options.memoryBudgetBytes);
 
         // The base scene, its key frames, and the plan (api/movie.h states it).
         std::vector<Keyframe> keys;

@@ -49,7 +49,8 @@ void AddRenderCommand(CLI::App &app) {
             return;
         }
 #endif
-        DatasetProvider provider(ReadOptionsFromFlags(*read));
+        DatasetProvider provider(ReadOptionsFromFlags(*read),
+                                 RenderOptionsFromFlags(*opt).memoryBudgetBytes);
         Scene scene = SceneFromInput(*input, provider, *opt, *cmd, nullptr);
         for (const std::string &m : opt->meshes) scene.meshes.push_back(ParseMeshOption(m));
         RenderAndWrite(scene, provider, *opt);

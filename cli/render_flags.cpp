@@ -117,6 +117,11 @@ void AddRenderFlags(CLI::App *cmd, RenderFlags &o, bool withOutput) {
                     "fast (default) or reference: the plain reference integrator, the same "
                     "image only slower")
         ->check(CLI::IsMember({"fast", "reference"}));
+    cmd->add_option("--memory-mb", o.memoryMb,
+                    "Memory budget in MiB: a volume larger than this is rendered brick by brick "
+                    "from its file with at most this much of it in memory (default: half the "
+                    "available memory; 0: always load whole; docs/out_of_core.md)")
+        ->check(CLI::NonNegativeNumber);
     cmd->add_option("--bits", o.bits, "Output bits: 8 or 16 for PNG, 16 or 32 for TIFF")
         ->check(CLI::IsMember({8, 16, 32}));
 }
@@ -286,13 +291,15 @@ void ApplyAutoContrastFlag(Scene &scene, VolumeProvider &volumes, const RenderFl
         flags.autoContrast.empty() ? kDefaultAutoContrastPercent : flags.autoContrast.front();
     if (!(percent >= 0.0 && percent < 50.0))
         throw Error("--auto-contrast: " + std::to_string(percent) + " is outside 0 to 50 percent");
-    AutoContrast(scene, volumes, percent);
+    AutoContrast(scene, volumes, percent, RenderOptionsFromFlags(flags).memoryBudgetBytes);
 }
 
 RenderOptions RenderOptionsFromFlags(const RenderFlags &o) {
     RenderOptions options;
     if (!ParseEngine(o.engine, &options.engine))
         throw Error("--engine: unknown \"" + o.engine + "\"");
+    options.memoryBudgetBytes =
+        o.memoryMb >= 0.0 ? uint64_t(o.memoryMb * 1048576.0) : DefaultMemoryBudgetBytes();
     return options;
 }
 

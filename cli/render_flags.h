@@ -36,6 +36,9 @@ struct RenderFlags {
     std::vector<float> color;       // R,G,B
     std::vector<float> background;  // R,G,B
     int threads = 0;
+    // Out-of-core budget in MiB (RenderOptions::memoryBudgetBytes); < 0: the default
+    // (DefaultMemoryBudgetBytes), 0: none.
+    double memoryMb = -1.0;
     int bits = 0;
     // Transfer function, by spec names; defaults are the spec's shipped defaults.
     TransferFunction tf;
@@ -76,7 +79,7 @@ MeshLayer ParseMeshOption(const std::string &text);
 Scene SceneFromFlags(const std::vector<std::string> &files, const std::vector<DatasetInfo> &infos,
                      const RenderFlags &flags);
 
-// The render options the flags choose (--engine).
+// The render options the flags choose (--engine, --memory-mb).
 RenderOptions RenderOptionsFromFlags(const RenderFlags &flags);
 
 // The scene of a render or movie input: a data file's SceneFromFlags, or a scene file's

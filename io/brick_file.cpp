@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstring>
+#include <mutex>
 #include <vector>
 
 #include "core/error.h"
@@ -63,6 +64,7 @@ class TiffBrickSource final : public BrickSource {
 
     Volume Read(const VoxelBox &box) const override {
         CheckBrickBox(*this, box);
+        std::lock_guard<std::mutex> lock(mutex_);  // one read at a time: span_ is shared
         const glm::ivec3 s = box.Size();
         Volume out(s, header_.type, header_.spacing, header_.unit);
         ApplyRange(header_, &out);
@@ -75,25 +77,40 @@ class TiffBrickSource final : public BrickSource {
             std::byte *dst = out.bytes.data() + size_t(z) * size_t(s.y) * rowBytes;
             if (p.compression == 1 && !p.tiled && p.fillOrder == 1 && p.planarConfig == 1 &&
                 p.rowsPerStrip > 0) {
-                // Uncompressed strips: the box's rows and columns straight from the file.
+                // Uncompressed strips: the box's rows straight from the file, runs of rows
+                // that follow each other in the file (a strip, or strips stored in order)
+                // in one read of at most kSpanBytes, then the box's columns kept.
                 const size_t pageRow = size_t(p.width) * vb;
-                for (int y = 0; y < s.y; ++y) {
-                    const int row = box.lo.y + y;
+                auto rowOffset = [&](int row) -> uint64_t {
                     const size_t strip = size_t(row / p.rowsPerStrip);
                     if (strip >= p.chunkOffsets.size())
                         throw FileError(Name(), "page " + std::to_string(page) + ": strip " +
                                                     std::to_string(strip) + " missing");
-                    const uint64_t at = p.chunkOffsets[strip] +
-                                        uint64_t(row % p.rowsPerStrip) * pageRow +
-                                        uint64_t(box.lo.x) * vb;
-                    std::byte *d = dst + size_t(y) * rowBytes;
-                    if (!file_->ReadBytes(at, d, rowBytes))
+                    return p.chunkOffsets[strip] + uint64_t(row % p.rowsPerStrip) * pageRow;
+                };
+                const size_t maxRows = std::max<size_t>(1, kSpanBytes / pageRow);
+                for (int y = 0; y < s.y;) {
+                    const uint64_t first = rowOffset(box.lo.y + y);
+                    int n = 1;
+                    while (y + n < s.y && size_t(n) < maxRows &&
+                           rowOffset(box.lo.y + y + n) == first + uint64_t(n) * pageRow)
+                        ++n;
+                    // From the box's first column of the first row to its last of the last.
+                    const uint64_t at = first + uint64_t(box.lo.x) * vb;
+                    const size_t span = size_t(n - 1) * pageRow + rowBytes;
+                    span_.resize(span);
+                    if (!file_->ReadBytes(at, span_.data(), span))
                         throw FileError(Name(), "truncated: page " + std::to_string(page) +
-                                                    " row " + std::to_string(row) +
-                                                    " lies past the end of the file");
-                    if (file_->BigEndian() && vb > 1) SwapBytes(d, size_t(s.x), vb);
+                                                    " rows from " + std::to_string(box.lo.y + y) +
+                                                    " lie past the end of the file");
+                    for (int k = 0; k < n; ++k) {
+                        std::byte *d = dst + size_t(y + k) * rowBytes;
+                        std::memcpy(d, span_.data() + size_t(k) * pageRow, rowBytes);
+                        if (file_->BigEndian() && vb > 1) SwapBytes(d, size_t(s.x), vb);
+                    }
+                    bytesRead_ += span;
+                    y += n;
                 }
-                bytesRead_ += size_t(s.y) * rowBytes;
             } else {
                 // Compressed or tiled: the page decoded whole, the box cut out of it.
                 const size_t planeBytes = size_t(p.width) * size_t(p.height) * vb;
@@ -121,12 +138,16 @@ class TiffBrickSource final : public BrickSource {
         for (size_t i = 0; i < n; ++i) std::reverse(p + i * vb, p + (i + 1) * vb);
     }
 
+    static constexpr size_t kSpanBytes = size_t(4) << 20;
+
     std::unique_ptr<TiffFile> file_;
     TiffFrameLayout layout_;
     int channel_, frame_;
     VolumeHeader header_;
     glm::ivec3 chunk_{0};
     mutable std::atomic<size_t> bytesRead_{0};
+    mutable std::mutex mutex_;
+    mutable std::vector<std::byte> span_;  // scratch for the runs of rows
 };
 
 std::shared_ptr<BrickSource> OpenTiff(const std::string &path, const ReadOptions &options,

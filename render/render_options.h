@@ -3,6 +3,7 @@
 // (core/parallel.h, SetThreadCount).
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 namespace fluoray {
@@ -24,6 +25,15 @@ struct RenderOptions {
     // When set, receives the frame's intermediate images (AOVs) as they are computed; the
     // frame is the same bit for bit. Null: nothing is computed or copied for them.
     StageSink *stages = nullptr;
+    // Out-of-core rendering (docs/out_of_core.md): a channel whose volume (from its
+    // header) holds more voxel bytes than this is rendered brick by brick from its file,
+    // with at most this many bytes of bricks in memory; 0 = no budget, every volume is
+    // loaded whole. Not applied under a marcher of its own (it reads its own bricks).
+    uint64_t memoryBudgetBytes = 0;
 };
+
+// The default budget of the front doors (--memory-mb): half of MemAvailable
+// (/proc/meminfo) when the command starts, 2 GiB when it is unknown.
+uint64_t DefaultMemoryBudgetBytes();
 
 }  // namespace fluoray

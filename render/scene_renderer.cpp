@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <memory>
 
+#include "core/brick_layout.h"
 #include "core/error.h"
 #include "fluorender/blend_buffer.h"
 #include "fluorender/frame.h"
@@ -12,17 +13,110 @@
 #include "imagespace/shading_overlay.h"
 #include "imagespace/shadow.h"
 #include "imagespace/tone_map.h"
+#include "raymarch/brick_march.h"
 #include "raymarch/depth_group.h"
 #include "raymarch/embree_scene.h"
 #include "raymarch/integrator.h"
 #include "raymarch/render.h"
 #include "raymarch/surface_render.h"
+#include "render/brick_cache.h"
 #include "render/channel_marcher.h"
 #include "render/stage_sink.h"
 
 namespace fluoray {
 
 namespace {
+
+// A channel's voxels as the frame marches them: in memory, or, when the volume holds more
+// voxel bytes than the memory budget, bricks read from its file (the out-of-core path,
+// docs/out_of_core.md); `volume` then carries only the header (ShapeOnly).
+struct ChannelVolume {
+    const Volume *volume = nullptr;
+    std::shared_ptr<const BrickSource> bricks;  // null: in memory
+    std::shared_ptr<const Volume> shape;        // the header of a bricked volume
+    std::vector<VoxelBox> layout;               // its bricks
+    BrickCache *cache = nullptr;
+    bool Bricked() const { return bricks != nullptr; }
+    // The voxels of brick i with their ghosts.
+    std::shared_ptr<const Volume> Brick(size_t i) const {
+        const VoxelBox stored = WithGhost(layout[i], volume->size);
+        if (Bricked()) return cache->Get(bricks, stored);
+        return std::make_shared<const Volume>(CopyBox(*volume, stored));
+    }
+};
+
+// The source of a volume the budget does not hold, or null (then: in memory).
+std::shared_ptr<const BrickSource> OverBudget(VolumeProvider &volumes, const RenderOptions &options,
+                                              const VolumeRef &ref, int frame) {
+    // A marcher of its own (cluster/) reads its own bricks.
+    if (options.memoryBudgetBytes == 0 || options.marcher) return nullptr;
+    std::shared_ptr<const BrickSource> src = volumes.Bricks(ref, frame);
+    if (!src || src->Resident() || src->Header().Bytes() <= options.memoryBudgetBytes)
+        return nullptr;
+    return src;
+}
+
+BrickCache &CacheOf(VolumeProvider &volumes, const RenderOptions &options) {
+    if (!volumes.brickCache)
+        volumes.brickCache = std::make_shared<BrickCache>(options.memoryBudgetBytes);
+    else if (volumes.brickCache->Stats().budgetBytes != options.memoryBudgetBytes)
+        volumes.brickCache->SetBudget(options.memoryBudgetBytes);
+    return *volumes.brickCache;
+}
+
+ChannelVolume FetchChannel(VolumeProvider &volumes, const RenderOptions &options,
+                           const VolumeRef &ref, int frame) {
+    ChannelVolume cv;
+    if (std::shared_ptr<const BrickSource> src = OverBudget(volumes, options, ref, frame)) {
+        cv.cache = &CacheOf(volumes, options);
+        const VolumeHeader h = cv.cache->Header(src);  // with its value range
+        cv.shape = std::make_shared<const Volume>(ShapeOnly(h));
+        cv.volume = cv.shape.get();
+        cv.bricks = src;
+        cv.layout =
+            RegularBricks(h.size, BrickShapeFor(h, src->ChunkShape(), options.memoryBudgetBytes));
+        return cv;
+    }
+    cv.volume = &volumes.Get(ref, frame);
+    return cv;
+}
+
+// The one place that chooses how a channel is marched: in memory (the fast or reference
+// marcher, with or without meshes, or the options' marcher), or brick by brick in
+// visibility order. The two compose by precedence: under a marcher of its own (cluster/,
+// whose provider hands each rank its SplitKd brick) no channel is bricked here
+// (OverBudget), so the marcher always gets the whole volume's shape and the budget
+// governs only marches in this process.
+ChannelImage MarchVolume(const RenderOptions &options, const ChannelVolume &cv,
+                         const TransferFunction &tf, const MarchSettings &ms, const Camera &camera,
+                         const SurfaceLayer &surfaces) {
+    if (cv.Bricked())
+        return RenderChannelBricked(
+            HeaderOf(*cv.volume), tf, ms, camera, cv.layout, [&](size_t i) { return cv.Brick(i); },
+            surfaces);
+    if (options.marcher) return options.marcher->March(*cv.volume, tf, ms, camera, surfaces);
+    if (!surfaces.Active()) return RenderChannel(*cv.volume, tf, ms, camera);
+    return RenderChannelWithSurfaces(*cv.volume, tf, ms, camera, surfaces);
+}
+
+// The same choice for a depth group (all its channels along shared sample positions):
+// when any channel is bricked, every channel brick by brick on the first bricked
+// channel's layout (channels in memory cut their bricks out of their volumes).
+ChannelImage MarchGroup(const RenderOptions &options, const std::vector<DepthGroupChannel> &dg,
+                        std::vector<ChannelVolume> *cvs, const Camera &camera,
+                        const SurfaceLayer &surfaces) {
+    const ChannelVolume *lead = nullptr;
+    for (const ChannelVolume &cv : *cvs)
+        if (cv.Bricked() && !lead) lead = &cv;
+    if (lead) {
+        const std::vector<VoxelBox> layout = lead->layout;
+        for (ChannelVolume &cv : *cvs) cv.layout = layout;
+        return RenderDepthGroupBricked(
+            dg, camera, layout, [&](size_t c, size_t i) { return (*cvs)[c].Brick(i); }, surfaces);
+    }
+    if (options.marcher) return options.marcher->MarchDepthGroup(dg, camera, surfaces);
+    return RenderDepthGroup(dg, camera, surfaces);
+}
 
 // The channel's march: its own settings, then the frame's (core/frame_setup.h).
 MarchSettings ChannelMarch(const Scene &scene, const RenderOptions &options,
@@ -96,8 +190,9 @@ ChannelImage ToView(ChannelImage marched, const Camera &view) {
 // image's buffers become the result where no pass needs a new one. `draw` names the
 // draw's stage images (render/stage_sink.h).
 Image ChannelOverlays(const Scene &scene, const RenderOptions &options, const FrameSetup &setup,
-                      const Channel &ch, const Volume &volume, const Camera &camera,
+                      const Channel &ch, const ChannelVolume &cv, const Camera &camera,
                       ChannelImage marched, const std::string &draw) {
+    const Volume &volume = *cv.volume;
     EmitMarch(options.stages, draw, marched);
     Image img;
     if (ch.mode != RenderMode::Cmip) img = std::move(marched.image);
@@ -129,9 +224,7 @@ Image ChannelOverlays(const Scene &scene, const RenderOptions &options, const Fr
         ms.surfaceDepth = false;
         const Camera marchCamera = MarchCamera(setup, camera);
         ChannelImage shaded =
-            ToView(options.marcher ? options.marcher->March(volume, white, ms, marchCamera, {})
-                                   : RenderChannel(volume, white, ms, marchCamera),
-                   camera);
+            ToView(MarchVolume(options, cv, white, ms, marchCamera, SurfaceLayer{}), camera);
         EmitColour(options.stages, draw + ".shading_render", shaded.image);
         img = ShadingOverlay(img, shaded.image);
         EmitColour(options.stages, draw + ".shading", img);
@@ -191,19 +284,13 @@ struct ViewSurfaces {
     }
 };
 
-ChannelImage MarchChannel(const RenderOptions &options, const FrameSetup &setup, const Volume &vol,
-                          const TransferFunction &tf, const MarchSettings &ms, const Camera &view,
-                          ViewSurfaces *meshes) {
+ChannelImage MarchChannel(const RenderOptions &options, const FrameSetup &setup,
+                          const ChannelVolume &cv, const TransferFunction &tf,
+                          const MarchSettings &ms, const Camera &view, ViewSurfaces *meshes) {
     const Camera camera = MarchCamera(setup, view);
-    const TransferFunction marchTf = MarchTf(setup, tf);
-    if (options.marcher)
-        return ToView(WithShadowDepthRange(setup, options.marcher->March(vol, marchTf, ms, camera,
-                                                                         meshes->Next(camera))),
-                      view);
-    if (!meshes->Active())
-        return ToView(WithShadowDepthRange(setup, RenderChannel(vol, marchTf, ms, camera)), view);
-    return ToView(WithShadowDepthRange(setup, RenderChannelWithSurfaces(vol, marchTf, ms, camera,
-                                                                        meshes->Next(camera))),
+    const SurfaceLayer surfaces = meshes->Active() ? meshes->Next(camera) : SurfaceLayer{};
+    return ToView(WithShadowDepthRange(
+                      setup, MarchVolume(options, cv, MarchTf(setup, tf), ms, camera, surfaces)),
                   view);
 }
 
@@ -247,17 +334,17 @@ Image RenderGroup(const Scene &scene, const RenderOptions &options, const FrameS
 
     if (g.mode == GroupMode::Depth && (visible.size() > 1 || !asDrawn.empty())) {
         std::vector<DepthGroupChannel> dg;
+        std::vector<ChannelVolume> cvs;
         for (const Channel *c : visible) {
-            const Volume &vol = volumes.Get(c->source, FrameOf(scene, *c));
+            cvs.push_back(FetchChannel(volumes, options, c->source, FrameOf(scene, *c)));
+            const Volume &vol = *cvs.back().volume;
             dg.push_back({&vol, MarchTf(setup, c->tf),
                           ChannelMarch(scene, options, setup, *c, vol, camera)});
         }
         const Camera marchCamera = MarchCamera(setup, camera);
         const SurfaceLayer surfaces = meshes->Next(marchCamera);
         ChannelImage marched = ToView(
-            WithShadowDepthRange(
-                setup, options.marcher ? options.marcher->MarchDepthGroup(dg, marchCamera, surfaces)
-                                       : RenderDepthGroup(dg, marchCamera, surfaces)),
+            WithShadowDepthRange(setup, MarchGroup(options, dg, &cvs, marchCamera, surfaces)),
             camera);
         // Group overlays: the first channel's shadow settings stand for the group.
         Channel proxy = *visible[0];
@@ -267,7 +354,7 @@ Image RenderGroup(const Scene &scene, const RenderOptions &options, const FrameS
         for (const Channel *c : visible)
             if (c->shadow.enabled) proxy.shadow = c->shadow;
         return ToneMapped(options, layer,
-                          ChannelOverlays(scene, options, setup, proxy, *dg[0].volume, camera,
+                          ChannelOverlays(scene, options, setup, proxy, cvs[0], camera,
                                           std::move(marched), layer),
                           g.tone);
     }
@@ -277,13 +364,13 @@ Image RenderGroup(const Scene &scene, const RenderOptions &options, const FrameS
     std::vector<Image> images;
     for (size_t i = 0; i < visible.size(); ++i) {
         const Channel *c = visible[i];
-        const Volume &vol = volumes.Get(c->source, FrameOf(scene, *c));
-        ChannelImage marched =
-            MarchChannel(options, setup, vol, c->tf,
-                         ChannelMarch(scene, options, setup, *c, vol, camera), camera, meshes);
+        const ChannelVolume cv = FetchChannel(volumes, options, c->source, FrameOf(scene, *c));
+        ChannelImage marched = MarchChannel(
+            options, setup, cv, c->tf, ChannelMarch(scene, options, setup, *c, *cv.volume, camera),
+            camera, meshes);
         images.push_back(ToneMapped(
             options, draws[i],
-            ChannelOverlays(scene, options, setup, *c, vol, camera, std::move(marched), draws[i]),
+            ChannelOverlays(scene, options, setup, *c, cv, camera, std::move(marched), draws[i]),
             g.tone));
     }
     Image result = std::move(images.back());
@@ -293,15 +380,27 @@ Image RenderGroup(const Scene &scene, const RenderOptions &options, const FrameS
 }
 
 // The frame's setup: FluoRender's for its projects (fluorender/frame.h), else the spec's.
-FrameSetup SetUpFrame(const Scene &scene, VolumeProvider &volumes, const Camera &camera) {
+FrameSetup SetUpFrame(const Scene &scene, VolumeProvider &volumes, const RenderOptions &options,
+                      const Camera &camera) {
     FrameSetup setup;
     setup.camera = camera;
     if (!scene.fluorender.enabled) return setup;
     for (const Group &g : scene.layers)
         for (const Channel &c : g.channels)
-            if (g.visible && c.visible)
+            if (g.visible && c.visible) {
+                // FluoRender's frame set-up picks voxels (its pinned centre): in memory only.
+                if (std::shared_ptr<const BrickSource> src =
+                        OverBudget(volumes, options, c.source, FrameOf(scene, c)))
+                    throw FileError(
+                        src->Name(),
+                        "FluoRender projects are rendered in memory, and this volume (" +
+                            std::to_string(src->Header().Bytes() >> 20) +
+                            " MiB) exceeds the memory budget (" +
+                            std::to_string(options.memoryBudgetBytes >> 20) +
+                            " MiB); raise --memory-mb");
                 return FluoRenderFrameSetup(scene, c, volumes.Get(c.source, FrameOf(scene, c)),
                                             camera);
+            }
     return setup;
 }
 
@@ -315,6 +414,10 @@ DatasetInfo VolumeProvider::Info(const std::string &file) {
     throw FileError(file, "this renderer was given no file reader");
 }
 
+std::shared_ptr<const BrickSource> VolumeProvider::Bricks(const VolumeRef &, int) {
+    return nullptr;
+}
+
 Camera SceneCameraFor(const Scene &scene, const Box &bounds) {
     const SceneCamera &sc = scene.camera;
     if (!sc.lookAt) return OrbitCamera(bounds, sc.settings, scene.width, scene.height);
@@ -325,13 +428,16 @@ Camera SceneCameraFor(const Scene &scene, const Box &bounds) {
                         scene.height);
 }
 
-Box SceneBounds(const Scene &scene, VolumeProvider &volumes) {
+Box SceneBounds(const Scene &scene, VolumeProvider &volumes, const RenderOptions &options) {
     Box b;
     bool any = false;
     for (const Group &g : scene.layers)
         for (const Channel &c : g.channels) {
             if (!c.visible || !g.visible) continue;
-            Box v = volumes.Get(c.source, FrameOf(scene, c)).WorldBounds();
+            const std::shared_ptr<const BrickSource> src =
+                OverBudget(volumes, options, c.source, FrameOf(scene, c));
+            Box v = src ? ShapeOnly(src->Header()).WorldBounds()
+                        : volumes.Get(c.source, FrameOf(scene, c)).WorldBounds();
             b.lo = any ? glm::min(b.lo, v.lo) : v.lo;
             b.hi = any ? glm::max(b.hi, v.hi) : v.hi;
             any = true;
@@ -344,8 +450,9 @@ Image RenderScene(const Scene &sceneIn, VolumeProvider &volumes, const RenderOpt
     Scene scene = sceneIn;
     ApplyLinks(scene);
     volumes.BeginFrame(scene);
-    const FrameSetup setup =
-        SetUpFrame(scene, volumes, SceneCameraFor(scene, SceneBounds(scene, volumes)));
+    if (volumes.brickCache) volumes.brickCache->NextFrame();
+    const FrameSetup setup = SetUpFrame(
+        scene, volumes, options, SceneCameraFor(scene, SceneBounds(scene, volumes, options)));
     const Camera &camera = setup.camera;
 
     // The meshes of the view, in world space, as one BVH: built once for this mesh set

@@ -12,6 +12,7 @@
 #include <memory>
 #include <vector>
 
+#include "core/brick_source.h"
 #include "core/dataset.h"
 #include "core/image.h"
 #include "core/mesh.h"
@@ -20,6 +21,8 @@
 #include "render/render_options.h"
 
 namespace fluoray {
+
+class BrickCache;
 
 // Where the renderer gets voxels: the CLI implements it over io/ (files, series, caches).
 class VolumeProvider {
@@ -40,6 +43,11 @@ class VolumeProvider {
     // one of its series). Throws fluoray::Error naming the file; the default has no
     // reader.
     virtual DatasetInfo Info(const std::string &file);
+    // The volume of `ref` at time point `frame` as a source of bricks read from its file
+    // without the rest (io/brick_file.h), for the out-of-core path (RenderOptions::
+    // memoryBudgetBytes); null when the provider has no brick reader for it (the renderer
+    // then loads it with Get). Opening reads headers only. The default has none.
+    virtual std::shared_ptr<const BrickSource> Bricks(const VolumeRef &ref, int frame);
 
     // The BVH of the last mesh set rendered (RenderScene), kept so that the frames of a
     // movie with the same meshes build it once. Not for other callers.
@@ -47,13 +55,17 @@ class VolumeProvider {
         std::vector<MeshLayer> layers;
         std::shared_ptr<const EmbreeScene> scene;
     } meshSceneCache;
+    // The bricks of out-of-core volumes, kept across the frames of a movie within the
+    // memory budget (render/brick_cache.h). Not for other callers.
+    std::shared_ptr<BrickCache> brickCache;
 };
 
 // The camera the scene describes, framing `bounds` (world units).
 Camera SceneCameraFor(const Scene &scene, const Box &bounds);
 
-// World bounds of every visible channel's volume (their union).
-Box SceneBounds(const Scene &scene, VolumeProvider &volumes);
+// World bounds of every visible channel's volume (their union); a volume over the
+// options' memory budget is asked for its header only.
+Box SceneBounds(const Scene &scene, VolumeProvider &volumes, const RenderOptions &options = {});
 
 // The frame: the one path from a scene to an image that the CLI, the service and the
 // Python module share. Throws fluoray::Error (naming the file) when a volume cannot be read.
