@@ -16,6 +16,7 @@
 #include "api/default_scene.h"
 #include "cluster/mpi_job.h"
 #include "core/phantom.h"
+#include "raymarch/depth_group.h"
 #include "raymarch/embree_scene.h"
 #include "raymarch/render.h"
 #include "raymarch/surface_render.h"
@@ -280,6 +281,27 @@ TEST_F(RanksMarch, MeshesAreExact) {
             EXPECT_NE(one.image.rgba, plain.image.rgba) << "the mesh is not in the picture";
             ExpectSameImage(one, many);
         }
+    // A depth group of two channels (the volume and its inverse) with the mesh, DVR and MIP.
+    Volume inverse = volume_;
+    for (int z = 0; z < volume_.size.z; ++z)
+        for (int y = 0; y < volume_.size.y; ++y)
+            for (int x = 0; x < volume_.size.x; ++x)
+                inverse.SetValue(x, y, z, 255.0f - volume_.Value(x, y, z));
+    inverse.ComputeRange();
+    for (RenderMode mode : {RenderMode::Dvr, RenderMode::Mip}) {
+        std::vector<DepthGroupChannel> group(2);
+        group[0].volume = &volume_, group[1].volume = &inverse;
+        for (DepthGroupChannel &c : group) {
+            c.tf.alpha = 0.3f;
+            c.settings.mode = mode;
+        }
+        group[1].tf.color = glm::vec3(1.0f, 0.0f, 0.5f);
+        const Camera camera = Turned(60.0, 10.0, Projection::Perspective);
+        const ChannelImage one = RenderDepthGroup(group, camera, layer);
+        RankMarcher relay(*CurrentJob());
+        const ChannelImage many = relay.MarchDepthGroup(group, camera, layer);
+        if (Rank0()) ExpectSameImage(one, many);
+    }
 }
 
 }  // namespace
