@@ -72,7 +72,7 @@ build_release() {
 }
 
 build_asan() {
-  cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DFLUORAY_SANITIZE=ON \
+  cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DFLUORAY_SANITIZE=ON -DFLUORAY_MPI=ON \
         -DFLUORAY_BUILD_BENCH=OFF
   cmake --build build-asan -j "$(jobs)"
 }
