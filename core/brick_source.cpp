@@ -16,6 +16,7 @@ VolumeHeader HeaderOf(const Volume &v) {
     h.spacing = v.spacing;
     h.unit = v.unit;
     h.headerMax = v.headerMax;
+    h.headerMaxHolds = v.headerMaxHolds;
     h.rangeKnown = true;
     h.dataMin = v.dataMin, h.dataMax = v.dataMax;
     h.rangeMin = v.rangeMin, h.rangeMax = v.rangeMax;
@@ -34,6 +35,7 @@ Volume ShapeOnly(const VolumeHeader &h) {
 
 void ApplyRange(const VolumeHeader &h, Volume *v) {
     v->headerMax = h.headerMax;
+    v->headerMaxHolds = h.headerMaxHolds;
     v->dataMin = h.dataMin, v->dataMax = h.dataMax;
     v->rangeMin = h.rangeMin, v->rangeMax = h.rangeMax;
 }
@@ -49,6 +51,7 @@ Volume CopyBox(const Volume &volume, const VoxelBox &box) {
     const glm::ivec3 s = box.Size();
     Volume out(s, volume.type, volume.spacing, volume.unit);
     out.headerMax = volume.headerMax;
+    out.headerMaxHolds = volume.headerMaxHolds;
     out.dataMin = volume.dataMin, out.dataMax = volume.dataMax;
     out.rangeMin = volume.rangeMin, out.rangeMax = volume.rangeMax;
     const size_t vb = VoxelBytes(volume.type);

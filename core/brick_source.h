@@ -24,7 +24,8 @@ struct VolumeHeader {
     VoxelType type = VoxelType::U8;
     glm::dvec3 spacing{1.0};
     std::string unit = "um";
-    float headerMax = 0.0f;  // as Volume::headerMax
+    float headerMax = 0.0f;       // as Volume::headerMax
+    bool headerMaxHolds = false;  // as Volume::headerMaxHolds
     bool rangeKnown = false;
     float dataMin = 0.0f, dataMax = 0.0f;
     // f32: the [min, max] mapped to x in [0, 1] (Volume::rangeMin/rangeMax); when the

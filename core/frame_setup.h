@@ -14,13 +14,10 @@ struct FrameSetup {
     // marched at the view's size.
     double marchScale = 1.0;
     float sampleRateScale = 1.0f;  // every channel's sample rate is multiplied by this
-    // Steps as dense as FluoRender's view-aligned slices (fluorender/slices.h), with the
-    // opacity exponent of the channel's own rate.
-    bool sliceAlignedSteps = false;
-    // Without sliceAlignedSteps: the samples stay r per voxel, and each one's opacity
-    // exponent is that of FluoRender's slices' density (MarchSettings::opacityScale), so a
-    // voxel's optical depth is what FluoRender's slices give it.
-    bool sliceOpacity = false;
+    // Samples where FluoRender's view-aligned slices cut each ray (fluorender/slices.h,
+    // MarchSettings::sliceSpacing), with the opacity exponent of the channel's own rate,
+    // instead of r per voxel from the ray's entry into the clip box.
+    bool slices = false;
     bool gradientZStep = false;  // MarchSettings::fluorenderGradient
     // The clip box shrunk by this fraction of the extent on every side (0: as given).
     float clipInset = 0.0f;

@@ -83,6 +83,7 @@ Volume SharedVoxels(const Volume &volume, std::shared_ptr<const void> owner) {
     v.unit = volume.unit;
     v.dataMin = volume.dataMin, v.dataMax = volume.dataMax;
     v.headerMax = volume.headerMax;
+    v.headerMaxHolds = volume.headerMaxHolds;
     v.rangeMin = volume.rangeMin, v.rangeMax = volume.rangeMax;
     // Read, never written, through the view: the renderer only samples.
     v.bytes = VoxelBuffer::Borrow(const_cast<std::byte *>(volume.bytes.data()), volume.bytes.size(),
@@ -136,6 +137,7 @@ void Volume::ComputeRange() {
 }
 
 float MaxValue(const Volume &volume) {
+    if (volume.headerMaxHolds && volume.headerMax > 0.0f) return volume.headerMax;
     float m = std::max(volume.headerMax, volume.dataMax);
     return m > 0.0f ? m : 1.0f;
 }

@@ -69,6 +69,9 @@ struct Volume {
     float dataMin = 0.0f, dataMax = 0.0f;  // measured over the voxels (ComputeRange)
     // Maximum stated by the file (ImageJ max=, bits used such as 12 → 4095); 0 = none.
     float headerMax = 0.0f;
+    // The stated maximum stands even where the data exceed it (MaxValue): FluoRender 2.26
+    // takes an ImageJ hyperstack's max= as the 16-bit maximum without looking at the data.
+    bool headerMaxHolds = false;
     // For f32 volumes: the [min, max] that maps to x in [0, 1]. Defaults to the data range.
     float rangeMin = 0.0f, rangeMax = 1.0f;
 };
@@ -79,7 +82,9 @@ struct Volume {
 Volume SharedVoxels(const Volume &volume, std::shared_ptr<const void> owner);
 
 // The spec's maximum value for 16-bit data: the header's stated maximum, or the data's
-// maximum where the data exceed it or no header value exists (spec section 7).
+// maximum where the data exceed it or no header value exists (spec section 7), except
+// that a maximum that holds (headerMaxHolds) is kept whatever the data reach: data above
+// it saturate, as in FluoRender.
 float MaxValue(const Volume &volume);
 
 // Affine map from a raw stored value to the spec's normalised x: x = raw·scale + bias.

@@ -18,15 +18,13 @@ FrameSetup FluoRenderFrameSetup(const Scene &scene, const Channel &first, const 
     setup.gradientZStep = fc.gradientZStep;
     setup.clipInset = 1e-5f;
     setup.shadowZoom = std::max(fc.scale, 1.0);
-    if (fc.interactive) {
+    if (fc.interactive)
         setup.sampleRateScale = 0.5f;  // irate_ = rate/2 (VolumeRenderer::set_sampling_rate)
-        setup.sliceAlignedSteps = true;
-    }
-    // FluoRender's slices give a voxel 1.02 (golgi, front) to 2.03 (nuclei, z spacing 4.8
-    // times x) times the optical depth of r samples per voxel (FluoRenderSliceDensity);
-    // at rest the samples keep fluoray's positions, which the slices' own phase does not
-    // follow (docs/fluorender-fidelity.md).
-    setup.sliceOpacity = true;
+    // Sampled where FluoRender's slices lie, in both draws: their density gives a voxel
+    // 1.02 (golgi, front) to 2.03 (nuclei, z spacing 4.8 times x) times the optical depth
+    // of r samples per voxel, and their phase decides how near a thin structure's peak the
+    // samples fall (docs/fluorender-fidelity.md).
+    setup.slices = true;
     // The displayed zoom (VRenderView::UpdateScaleFactor): scale_mode 1 and 2 divide by
     // the 1:1 zoom 2·radius/(spacing.y·height), 2 also by spacing.x.
     double shown = fc.scale;

@@ -5,23 +5,28 @@
 
 namespace fluoray {
 
-double FluoRenderSliceDensity(glm::ivec3 size, glm::dvec3 spacing, glm::dvec3 viewDir) {
+namespace {
+
+// The snapped view direction (compute_snapview with snap 0.4), unit; false when the
+// input is degenerate.
+bool SnappedView(glm::ivec3 size, glm::dvec3 spacing, glm::dvec3 viewDir, glm::dvec3 *out) {
     glm::dvec3 n(size);
     if (!(glm::length(viewDir) > 0.0) || n.x < 1.0 || n.y < 1.0 || n.z < 1.0 ||
         !(spacing.x > 0.0 && spacing.y > 0.0 && spacing.z > 0.0))
-        return 1.0;
-    glm::dvec3 d = glm::normalize(viewDir);
-    // 1. The snapped view direction (compute_snapview with snap 0.4).
-    glm::dvec3 w = d;
+        return false;
+    glm::dvec3 w = glm::normalize(viewDir);
     for (int i = 0; i < 3; ++i) {
         double a = std::fabs(w[i]);
         w[i] = a < 0.3 ? 0.0 : a < 0.4 ? w[i] * 4.0 * (a - 0.3) / a : w[i];
     }
-    if (!(glm::length(w) > 0.0)) return 1.0;
-    // 2. The slice normal in the texture's unit cube.
-    glm::dvec3 extent = n * spacing;
-    glm::dvec3 v = glm::normalize(glm::normalize(w) * extent);
-    // 3. The rate scale R(v).
+    if (!(glm::length(w) > 0.0)) return false;
+    *out = glm::normalize(w);
+    return true;
+}
+
+// The rate scale R(v) of compute_rate_scale for the texture-space slice normal v.
+double RateScale(glm::ivec3 size, glm::dvec3 spacing, glm::dvec3 v) {
+    glm::dvec3 n(size);
     double zFactor = spacing.z / std::max(spacing.x, spacing.y);
     glm::dvec3 k(n.x / n.z, n.y / n.z, zFactor > 1.0 && zFactor < 100.0 ? std::sqrt(zFactor) : 1.0);
     int axes[3], count = 0;
@@ -43,11 +48,42 @@ double FluoRenderSliceDensity(glm::ivec3 size, glm::dvec3 spacing, glm::dvec3 vi
             std::sqrt(ka.x * ka.x * ka.y * ka.y + ka.x * ka.x * ka.z * ka.z +
                       ka.y * ka.y * ka.z * ka.z);
     }
-    // 4. Slices per unit of fluoray's index-space step (r cancels).
+    return rateScale;
+}
+
+}  // namespace
+
+double FluoRenderSliceDensity(glm::ivec3 size, glm::dvec3 spacing, glm::dvec3 viewDir) {
+    glm::dvec3 w;
+    if (!SnappedView(size, spacing, viewDir, &w)) return 1.0;
+    glm::dvec3 n(size), d = glm::normalize(viewDir);
+    // The slice normal in the texture's unit cube.
+    glm::dvec3 extent = n * spacing;
+    glm::dvec3 v = glm::normalize(w * extent);
+    // Slices per unit of fluoray's index-space step (r cancels).
     double cellDiagonal = glm::length(1.0 / n);  // texture units
-    double slicesPerWorld = std::fabs(glm::dot(v, d / extent)) * rateScale / cellDiagonal;
+    double slicesPerWorld =
+        std::fabs(glm::dot(v, d / extent)) * RateScale(size, spacing, v) / cellDiagonal;
     double stepsPerWorld = glm::length(d / spacing);  // fluoray's, at r = 1
     return slicesPerWorld > 0.0 ? slicesPerWorld / stepsPerWorld : 1.0;
+}
+
+FluoRenderSlicePlanes FluoRenderSlices(glm::ivec3 size, glm::dvec3 spacing, glm::dvec3 viewDir) {
+    FluoRenderSlicePlanes p;
+    glm::dvec3 w;
+    if (!SnappedView(size, spacing, viewDir, &w)) return p;
+    glm::dvec3 n(size), extent = n * spacing;
+    glm::dvec3 v = glm::normalize(w * extent);
+    // A texture-space plane dot(q, v) = s is the world plane dot(x, w) = |w·extent|·s.
+    const double scale = glm::length(w * extent);
+    p.normal = w;
+    for (int c = 0; c < 8; ++c) {
+        glm::dvec3 corner((c & 1) ? extent.x : 0.0, (c & 2) ? extent.y : 0.0,
+                          (c & 4) ? extent.z : 0.0);
+        if (c == 0 || glm::dot(corner, w) > p.far) p.far = glm::dot(corner, w);
+    }
+    p.spacing = scale * glm::length(1.0 / n) / RateScale(size, spacing, v);
+    return p;
 }
 
 }  // namespace fluoray

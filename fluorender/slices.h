@@ -1,5 +1,5 @@
 // FluoRender's view-aligned slices (VolumeRenderer::draw_volume): how densely they sample
-// a ray, which FluoRender compatibility follows (FrameSetup::sliceAlignedSteps).
+// a ray and where they lie, which FluoRender compatibility follows (FrameSetup::slices).
 #pragma once
 
 #include <glm/glm.hpp>
@@ -22,5 +22,19 @@ namespace fluoray {
 // per world unit. The ratio is independent of r: 1.019 for golgi (147 × 137 × 25 voxels
 // of 0.351 × 0.351 × 0.388 µm) seen along z, 0.970 along x. 1 for degenerate input.
 double FluoRenderSliceDensity(glm::ivec3 size, glm::dvec3 spacing, glm::dvec3 viewDir);
+
+// Where those slices lie, in world units, for a volume of one brick (every volume under
+// FluoRender's brick size of 256 voxels per side): the planes dot(x, normal) = far − k·
+// spacing/r for k = 0, 1, ... and r the sample rate. TextureBrick::compute_polygons starts
+// them at the brick's far corner along the slice normal and steps toward the eye by
+// dt = |(1/nx, 1/ny, 1/nz)|/R/r in texture units; in the world the planes are
+// perpendicular to the snapped view direction (normal, unit) and |normal·extent|·dt apart.
+// The volume's box is [0, n·spacing]. spacing is 0 for degenerate input.
+struct FluoRenderSlicePlanes {
+    glm::dvec3 normal{0.0, 0.0, 1.0};
+    double far = 0.0;      // dot(x, normal) of the far corner
+    double spacing = 0.0;  // between planes at r = 1
+};
+FluoRenderSlicePlanes FluoRenderSlices(glm::ivec3 size, glm::dvec3 spacing, glm::dvec3 viewDir);
 
 }  // namespace fluoray

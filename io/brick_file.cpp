@@ -43,6 +43,7 @@ class TiffBrickSource final : public BrickSource {
         header_.spacing = shape.info.spacing;
         header_.unit = info.unit;
         header_.headerMax = layout_.headerMax;
+        header_.headerMaxHolds = layout_.headerMaxHolds;
         if (info.type == VoxelType::F32 && options.rangeMin != options.rangeMax) {
             header_.rangeMin = options.rangeMin, header_.rangeMax = options.rangeMax;
             header_.rangeGiven = true;

@@ -129,6 +129,7 @@ class SeriesDataset : public LazyDataset {
                     std::memcpy(dst.bytes.data() + zi * src.bytes.size(), src.bytes.data(),
                                 src.bytes.size());
                     dst.headerMax = std::max(dst.headerMax, src.headerMax);
+                    dst.headerMaxHolds = dst.headerMaxHolds || src.headerMaxHolds;
                 }
             }
         for (Volume &v : out) {

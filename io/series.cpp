@@ -193,6 +193,7 @@ Dataset ReadSeries(const std::string &path, const std::vector<SeriesMember> &mem
                         if (c < int(d.info.channelInfo.size()) && t == 0 && zi == 0)
                             info.channelInfo[size_t(channel)] = d.info.channelInfo[size_t(c)];
                         dst.headerMax = std::max(dst.headerMax, src.headerMax);
+                        dst.headerMaxHolds = dst.headerMaxHolds || src.headerMaxHolds;
                     }
             }
     for (Volume &v : out.volumes) {

@@ -120,9 +120,10 @@ bool ReadTiffFrameLayout(const TiffFile &file, TiffFrameLayout *out) {
     info.extra.push_back({"pages", std::to_string(file.PageCount())});
     info.extra.push_back({"calibrated", std::string(xyCal ? "xy" : "") + (zCal ? "z" : "")});
     if (ij) info.extra.push_back({"imagej", values.count("ImageJ") ? values.at("ImageJ") : ""});
-    const double headerMax = Number(values, "max", 0.0);
-    if (type == VoxelType::U16 && headerMax > 0.0 && headerMax <= 65535.0)
-        l.headerMax = float(headerMax);
+    if (type == VoxelType::U16) {
+        const ImageJMaximum m = ImageJMaximumOf(values, Number(values, "max", 0.0));
+        l.headerMax = m.value, l.headerMaxHolds = m.holds;
+    }
     *out = std::move(l);
     return true;
 }
@@ -149,7 +150,8 @@ std::vector<Volume> ReadTiffFrame(const TiffFile &file, const TiffFrameLayout &l
     }
     for (Volume &v : volumes) {
         v.ComputeRange();
-        if (info.type == VoxelType::U16) v.headerMax = l.headerMax;
+        if (info.type == VoxelType::U16)
+            v.headerMax = l.headerMax, v.headerMaxHolds = l.headerMaxHolds;
         if (info.type == VoxelType::F32) {
             bool given = options.rangeMin != options.rangeMax;
             v.rangeMin = given ? options.rangeMin : v.dataMin;

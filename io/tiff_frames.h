@@ -21,7 +21,8 @@ struct TiffFrameLayout {
     DatasetInfo info;
     std::vector<int> pages;  // the full-resolution pages, in file order
     int nc = 1, nz = 1, nt = 1;
-    float headerMax = 0.0f;  // ImageJ max= (u16 only), 0 = none
+    float headerMax = 0.0f;       // ImageJ max= (u16 only), 0 = none
+    bool headerMaxHolds = false;  // Volume::headerMaxHolds (tiff_calibration.h)
 };
 
 // False when this reader does not handle the file's layout (see above); throws

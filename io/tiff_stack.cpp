@@ -337,11 +337,11 @@ Dataset ReadTiffStack(const TiffFile &file, const ReadOptions &options) {
     }
 
     // 6. Value ranges.
-    const double headerMax = ij.Number("max", 0.0);
+    const ImageJMaximum headerMax = ImageJMaximumOf(ij.values, ij.Number("max", 0.0));
     for (Volume &v : data.volumes) {
         if (!direct || type == VoxelType::F32) v.ComputeRange();  // ReadSpans measured u8/u16
-        if (type == VoxelType::U16 && headerMax > 0.0 && headerMax <= 65535.0)
-            v.headerMax = float(headerMax);
+        if (type == VoxelType::U16 && headerMax.value > 0.0f)
+            v.headerMax = headerMax.value, v.headerMaxHolds = headerMax.holds;
         if (type == VoxelType::F32) {
             bool given = options.rangeMin != options.rangeMax;
             v.rangeMin = given ? options.rangeMin : v.dataMin;

@@ -60,7 +60,8 @@ const Volume &HeldProvider::Get(const VolumeRef &ref, int frame) {
     Volume a;
     a.size = v.size, a.type = v.type, a.spacing = spacing, a.unit = v.unit;
     a.dataMin = v.dataMin, a.dataMax = v.dataMax;
-    a.headerMax = headerMax, a.rangeMin = rangeMin, a.rangeMax = rangeMax;
+    a.headerMax = headerMax, a.headerMaxHolds = v.headerMaxHolds;
+    a.rangeMin = rangeMin, a.rangeMax = rangeMax;
     // The same voxels, borrowed: the held dataset outlives the map.
     a.bytes =
         VoxelBuffer::Borrow(const_cast<std::byte *>(v.bytes.data()), v.bytes.size(), it->second);

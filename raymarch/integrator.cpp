@@ -25,10 +25,11 @@ MarchContext CommitMarch(const Volume &volume, const TransferFunction &tfIn,
     float rate = tfIn.sampleRate > 0.0f ? tfIn.sampleRate : 1.0f;
     const float stepScale = settings.stepScale > 0.0f ? settings.stepScale : 1.0f;
     ctx.stepIndex = 1.0f / (rate * stepScale);
+    if (settings.sliceSpacing > 0.0f) ctx.sliceStep = settings.sliceSpacing / rate;
 
     TransferFunction tf = tfIn;
-    // DVR opacity correction, k = Δ/Δ0 (times opacityScale, MarchSettings).
-    float k = (settings.opacityScale > 0.0f ? settings.opacityScale : 1.0f) / rate;
+    // DVR opacity correction, k = Δ/Δ0.
+    float k = 1.0f / rate;
     if (settings.mode != RenderMode::Dvr) {
         // Plain MIP ([C], spec section 3): A = 1, thresholds 0/1, boundary 0, colour
         // value 1, no opacity correction. Colour-mapped MIP renders a white MIP with

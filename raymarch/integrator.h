@@ -28,8 +28,10 @@ struct MarchContext {
     float shadingAmbient = 1.0f;    // a' = 2 − lowShading
     glm::vec3 spacing{1.0f}, invSpacing{1.0f};
     glm::vec3 gridSize{1.0f};
-    Box worldClip;               // clip box in world units
-    float stepIndex = 0.5f;      // step length in voxels (1/r)
+    Box worldClip;           // clip box in world units
+    float stepIndex = 0.5f;  // step length in voxels (1/r)
+    // The slice planes' spacing (MarchSettings::sliceSpacing/r); 0: steps of stepIndex.
+    float sliceStep = 0.0f;
     float gradientScale = 1.0f;  // raw central difference → 0.5·|s|·Δx
     Camera camera;
     float depthNear = 0.0f, depthFar = 1.0f;  // eye depths of the clip box

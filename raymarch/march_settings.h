@@ -42,14 +42,16 @@ struct MarchSettings {
     // The gradient's z step is min(1, nz/nx) voxels (FluoRender's min(1/nx, 1/nz) in
     // texture units) instead of the spec's one texel per axis.
     bool fluorenderGradient = false;
-    // Samples per voxel are r·stepScale, the opacity correction keeps k = 1/r: FluoRender's
-    // slices sample a ray FluoRenderSliceDensity (core/fluorender_camera.h) times as densely
-    // as r per voxel, with the exponent 1/r (render/scene_renderer.cpp). 1: the spec.
+    // Samples per voxel are r·stepScale, the opacity correction keeps k = 1/r. 1: the spec.
     float stepScale = 1.0f;
-    // The DVR opacity exponent is opacityScale/r instead of 1/r: each sample stands for
-    // opacityScale samples at rate r (render/scene_renderer.cpp, FluoRender's slice density
-    // without its sample positions). 1: the spec.
-    float opacityScale = 1.0f;
+    // FluoRender's slice planes (fluorender/slices.h, FluoRenderSlices): with sliceSpacing
+    // > 0 a ray's samples are where it crosses the world planes dot(x, sliceNormal) =
+    // sliceFar − k·sliceSpacing/r (k = 0, 1, ...; r the sample rate), the positions of
+    // FluoRender's view-aligned slices, instead of the steps from its entry into the clip
+    // box; the step is then the planes' spacing along the ray and stepScale is not used.
+    // The opacity correction keeps k = 1/r: each slice is one sample at FluoRender's rate.
+    glm::vec3 sliceNormal{0.0f, 0.0f, 1.0f};
+    float sliceFar = 0.0f, sliceSpacing = 0.0f;
     // Use the plain reference marcher (integrator.h) instead of the fast one
     // (fast_march.h); both give the same image, the reference only more slowly.
     bool reference = false;

@@ -33,8 +33,21 @@ inline RaySetup SetupRay(const Ray &ray, const MarchContext &ctx) {
     if (!(lenIndex > 0.0f)) return r;
     r.dt = ctx.stepIndex / lenIndex;
     r.t0 = t0;
+    const glm::vec3 &n = ctx.settings.sliceNormal;
+    const float along = glm::dot(ray.d, n);
+    if (ctx.sliceStep > 0.0f && along > 1e-6f) {
+        // The first slice plane at or past the entry: plane k is at dot(x, n) = far − k·step,
+        // k counted from the far corner toward the eye.
+        // In double: the eye may be far from the volume against the slices' spacing.
+        const double s0 = glm::dot(glm::dvec3(ray.o), glm::dvec3(n));
+        const double far = ctx.settings.sliceFar, step = ctx.sliceStep;
+        const double k = std::floor((far - (s0 + double(t0) * along)) / step);
+        const double first = (far - k * step - s0) / along;
+        r.dt = float(step / along);
+        r.t0 = float(first - 0.5 * step / along);
+    }
     // Sample j sits at t0 + (j + ½)·dt and must lie before t1.
-    r.samples = int(std::ceil((t1 - t0) / r.dt - 0.5f));
+    r.samples = int(std::ceil((t1 - r.t0) / r.dt - 0.5f));
     r.hit = r.samples > 0;
     r.depth0 = ctx.camera.Depth(ray.o);
     r.depthPerT = float(glm::dot(glm::dvec3(ray.d), ctx.camera.forward));

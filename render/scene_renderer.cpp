@@ -140,12 +140,13 @@ MarchSettings ChannelMarch(const Scene &scene, const RenderOptions &options,
         ms.fogEnd = setup.fogEnd;
     }
     ms.fluorenderGradient = setup.gradientZStep;
-    if (setup.sliceAlignedSteps)
-        ms.stepScale =
-            float(FluoRenderSliceDensity(volume.size, glm::dvec3(volume.spacing), camera.forward));
-    else if (setup.sliceOpacity)
-        ms.opacityScale =
-            float(FluoRenderSliceDensity(volume.size, glm::dvec3(volume.spacing), camera.forward));
+    if (setup.slices) {
+        const FluoRenderSlicePlanes p =
+            FluoRenderSlices(volume.size, glm::dvec3(volume.spacing), camera.forward);
+        ms.sliceNormal = glm::vec3(p.normal);
+        ms.sliceFar = float(p.far);
+        ms.sliceSpacing = float(p.spacing);
+    }
     if (setup.clipInset > 0.0f) {
         const glm::vec3 lo = glm::min(ch.clip.lo, ch.clip.hi);
         const glm::vec3 hi = glm::max(ch.clip.lo, ch.clip.hi);

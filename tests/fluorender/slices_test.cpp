@@ -26,6 +26,35 @@ TEST(FluoRenderSliceDensity, AxisViewsFollowTheRateScale) {
                 1.0 / std::sqrt(3.0), 1e-12);
 }
 
+TEST(FluoRenderSlices, PlanesStartAtTheFarCornerAndStepByTheRateScale) {
+    const glm::ivec3 golgi(147, 137, 25);
+    const glm::dvec3 spacing(0.351435, 0.351435, 0.3876);
+    const double cellDiagonal =
+        std::sqrt(1.0 / (147.0 * 147.0) + 1.0 / (137.0 * 137.0) + 1.0 / (25.0 * 25.0));
+    // Along +z: the normal is z, the far corner is the box's back face z = 25·0.3876, and
+    // the planes are E_z·|cell|/R apart (dt = |cell|/R texture units, R = √(sz/sx)).
+    FluoRenderSlicePlanes p = FluoRenderSlices(golgi, spacing, {0.0, 0.0, 1.0});
+    EXPECT_EQ(p.normal, glm::dvec3(0.0, 0.0, 1.0));
+    EXPECT_NEAR(p.far, 25.0 * 0.3876, 1e-12);
+    EXPECT_NEAR(p.spacing, 25.0 * 0.3876 * cellDiagonal / std::sqrt(0.3876 / 0.351435), 1e-12);
+    // The planes' density along the ray is FluoRenderSliceDensity's (in fluoray's steps).
+    EXPECT_NEAR(1.0 / p.spacing / (1.0 / 0.3876),
+                FluoRenderSliceDensity(golgi, spacing, {0.0, 0.0, 1.0}), 1e-12);
+    // Looking along −x and −z: the far corner is the origin, at dot 0; the snapped normal
+    // keeps both components (above 0.4).
+    glm::dvec3 d = glm::normalize(glm::dvec3(-0.6, 0.0, -0.8));
+    p = FluoRenderSlices(golgi, spacing, d);
+    EXPECT_NEAR(glm::length(p.normal - d), 0.0, 1e-12);
+    EXPECT_NEAR(p.far, 0.0, 1e-12);
+    const double e = glm::length(d * (glm::dvec3(golgi) * spacing));
+    const double perWorld = std::fabs(glm::dot(p.normal, d)) / p.spacing;
+    EXPECT_NEAR(perWorld / glm::length(d / spacing), FluoRenderSliceDensity(golgi, spacing, d),
+                1e-12);
+    EXPECT_GT(e, 0.0);
+    // Degenerate input: no planes.
+    EXPECT_EQ(FluoRenderSlices({0, 4, 4}, spacing, {0.0, 0.0, 1.0}).spacing, 0.0);
+}
+
 TEST(FluoRenderSliceDensity, SnapDropsSmallComponentsFromTheSliceNormalOnly) {
     // d = (0.2, 0, 0.98)/|.|: the x component (< 0.3) is dropped from the slice normal, which
     // stays z, but the ray still crosses the z slices obliquely: its world step between

@@ -30,6 +30,7 @@ void ExpectSameVolume(const Volume &a, const Volume &b, const std::string &what)
     EXPECT_EQ(a.dataMin, b.dataMin) << what;
     EXPECT_EQ(a.dataMax, b.dataMax) << what;
     EXPECT_EQ(a.headerMax, b.headerMax) << what;
+    EXPECT_EQ(a.headerMaxHolds, b.headerMaxHolds) << what;
 }
 
 // Every frame the lazy reader gives equals the whole-file reader's (ReadDataset).

@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "io/format.h"
+#include "io/lazy_dataset.h"
 #include "io/test_util.h"
 
 namespace fluoray {
@@ -469,7 +470,51 @@ TEST(TiffStack, ImageJHyperstackOrderCalibrationAndMax) {
             }
             EXPECT_EQ(v.dataMin, 1000 * (c + C * Z * t));
             EXPECT_EQ(v.dataMax, 1000 * (c + C * (Z - 1 + Z * t)) + 8 + 30);
+            // A hyperstack's max= holds although the data exceed it (FluoRender's rule).
+            EXPECT_TRUE(v.headerMaxHolds);
+            EXPECT_EQ(MaxValue(v), 4095.0f);
         }
+}
+
+// FluoRender 2.26 takes max= as the 16-bit maximum only from a hyperstack (hyperstack=true
+// or a frames= line), as its leading digits, whatever the data reach; a plain ImageJ
+// stack's max= is a maximum the data may exceed. Pages hold 1000·k + x + 10·y, up to 3038.
+TEST(TiffStack, ImageJMaximumHoldsInHyperstacksOnly) {
+    TempDir dir;
+    struct Kind {
+        const char *name, *layout;
+        bool holds;
+        float maxValue;
+    } kinds[] = {
+        {"hyper", "images=4\nchannels=2\nslices=2\nhyperstack=true\n", true, 2500.0f},
+        {"frames", "images=4\nslices=2\nframes=2\n", true, 2500.0f},
+        {"plain", "images=4\nslices=4\n", false, 3038.0f},
+    };
+    for (const Kind &k : kinds) {
+        std::vector<PageSpec> pages;
+        for (int i = 0; i < 4; ++i) {
+            PageSpec p = IndexPage(9, 4, i);
+            p.description = std::string("ImageJ=1.54f\n") + k.layout + "min=0.0\nmax=2500.75\n";
+            pages.push_back(p);
+        }
+        const std::string path = dir.Path(std::string(k.name) + ".tif");
+        WriteTiff(path, pages);
+        Dataset d = ReadTiffStack(path);
+        for (const Volume &v : d.volumes) {
+            EXPECT_EQ(v.headerMaxHolds, k.holds) << k.name;
+            EXPECT_EQ(v.headerMax, k.holds ? 2500.0f : 2500.75f) << k.name;
+            EXPECT_EQ(MaxValue(v), k.maxValue) << k.name;
+        }
+        // Data below a maximum that holds still scale by it.
+        if (k.holds) {
+            EXPECT_EQ(ScalarScale(d.At(0, 0)), 65535.0f / 2500.0f) << k.name;
+        }
+        // The per-time-point reader agrees.
+        for (const Volume &v : LazyDataset::Open(path)->ReadFrame(0)) {
+            EXPECT_EQ(v.headerMaxHolds, k.holds) << k.name << " (lazy)";
+            EXPECT_EQ(v.headerMax, k.holds ? 2500.0f : 2500.75f) << k.name << " (lazy)";
+        }
+    }
 }
 
 TEST(TiffStack, ResolutionUnits) {

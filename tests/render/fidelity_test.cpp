@@ -42,18 +42,18 @@ struct Floor {
 // half-size pair measured the same way (FLUORAY_FIDELITY_HALF=1, Release). Half-size
 // figures are lower, most for fog and shadow_noswap.
 const Floor kFloors[] = {
-    {"dvr_default", 0.997, 0.019, 0.995, 0.067},
-    {"dvr_default_z4", 0.997, 0.019, 0.997, 0.026},
-    {"dvr_tf_a_z4", 0.996, 0.026, 0.995, 0.026},
-    {"mip_default_z4", 0.997, 0.027, 0.997, 0.039},
-    {"dvr_shading_z4", 0.997, 0.028, 0.997, 0.049},
+    {"dvr_default", 0.998, 0.007, 0.995, 0.065},
+    {"dvr_default_z4", 0.998, 0.007, 0.997, 0.022},
+    {"dvr_tf_a_z4", 0.998, 0.006, 0.997, 0.017},
+    {"mip_default_z4", 0.998, 0.006, 0.997, 0.030},
+    {"dvr_shading_z4", 0.998, 0.007, 0.997, 0.047},
     {"tone_equalize_vol_z4", 0.995, 0.086, 0.978, 0.166},
-    {"dna_composite", 0.996, 0.030, 0.993, 0.042},
-    {"shadow_noswap", 0.997, 0.040, 0.992, 0.225},
-    {"dvr_rot_y_045", 0.997, 0.019, 0.997, 0.040},
-    {"time_t10", 0.992, 0.046, 0.992, 0.047},
-    {"clip_z", 0.997, 0.020, 0.994, 0.067},
-    {"fog", 0.997, 0.037, 0.944, 0.367},
+    {"dna_composite", 0.998, 0.007, 0.995, 0.035},
+    {"shadow_noswap", 0.997, 0.039, 0.992, 0.226},
+    {"dvr_rot_y_045", 0.998, 0.006, 0.997, 0.040},
+    {"time_t10", 0.997, 0.009, 0.997, 0.009},
+    {"clip_z", 0.998, 0.006, 0.994, 0.066},
+    {"fog", 0.998, 0.006, 0.942, 0.377},
 };
 
 class Fidelity : public testing::TestWithParam<Floor> {};

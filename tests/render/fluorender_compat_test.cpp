@@ -5,9 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include "fluorender/blend_buffer.h"
 #include "imagespace/shadow.h"
 #include "raymarch/integrator.h"
-#include "fluorender/blend_buffer.h"
+#include "raymarch/ray_setup.h"
 
 using namespace fluoray;
 
@@ -114,6 +115,49 @@ TEST(FluoRenderCompat, StepScaleSamplesDenserWithTheSameOpacityExponent) {
     ASSERT_GT(t1, 0.1);
     ASSERT_LT(t1, 0.99);
     EXPECT_NEAR(t2, t1 * t1, 1e-5);
+}
+
+TEST(FluoRenderCompat, SlicePlanesPlaceTheSamples) {
+    // A 1×1×8 column of unit voxels, planes z = 7.9 − k·0.3/r (far corner 7.9, spacing 0.3
+    // at r = 1) and r = 1.5: the planes are 0.2 apart. The ray along +z from z = −10 enters
+    // the box at z = 0 and leaves at 8, so its samples are the planes 0.1, 0.3, ..., 7.9.
+    Volume vol({1, 1, 8}, VoxelType::U8);
+    TransferFunction tf;
+    tf.sampleRate = 1.5f;
+    MarchSettings ms;
+    ms.sliceNormal = {0.0f, 0.0f, 1.0f};
+    ms.sliceFar = 7.9f;
+    ms.sliceSpacing = 0.3f;
+    MarchContext ctx = CommitMarch(vol, tf, ms, AlongZ());
+    EXPECT_FLOAT_EQ(ctx.sliceStep, 0.2f);
+    RaySetup r = SetupRay(CentreRay(), ctx);
+    ASSERT_TRUE(r.hit);
+    EXPECT_NEAR(r.dt, 0.2f, 1e-6f);
+    EXPECT_EQ(r.samples, 40);
+    for (int j = 0; j < r.samples; ++j)
+        EXPECT_NEAR(-10.0 + double(SampleT(r, j)), 0.1 + 0.2 * j, 1e-4) << j;
+    // Another phase moves every sample: far corner 8.05 (outside the box) gives 0.05,
+    // 0.25, ..., 7.85.
+    ms.sliceFar = 8.05f;
+    r = SetupRay(CentreRay(), CommitMarch(vol, tf, ms, AlongZ()));
+    EXPECT_EQ(r.samples, 40);
+    EXPECT_NEAR(-10.0 + double(SampleT(r, 0)), 0.05, 1e-4);
+    EXPECT_NEAR(-10.0 + double(SampleT(r, 39)), 7.85, 1e-4);
+    // An oblique ray crosses the same planes farther apart, dt = 0.2/cos θ, and its first
+    // sample is the first plane past its entry (y = 0 at z = 10/3 for this ray).
+    Ray oblique;
+    oblique.d = glm::vec3(0.0f, 0.6f, 0.8f);
+    oblique.o = glm::vec3(0.5f, -2.5f, 0.0f);
+    Volume wide({1, 100, 8}, VoxelType::U8);
+    r = SetupRay(oblique, CommitMarch(wide, tf, ms, AlongZ()));
+    ASSERT_TRUE(r.hit);
+    EXPECT_NEAR(r.dt, 0.2f / 0.8f, 1e-5f);
+    const double z0 = 0.8 * double(SampleT(r, 0));
+    EXPECT_NEAR(z0, 3.45, 1e-4);  // the planes 3.25 < 10/3 ≤ 3.45
+    // Without planes the samples are at the middles of 1/r-voxel steps from the entry.
+    ms.sliceSpacing = 0.0f;
+    r = SetupRay(CentreRay(), CommitMarch(vol, tf, ms, AlongZ()));
+    EXPECT_NEAR(-10.0 + double(SampleT(r, 0)), 0.5 / 1.5, 1e-5);
 }
 
 TEST(FluoRenderCompat, BlendBufferScaleFollowsTheOneToOneZoom) {
