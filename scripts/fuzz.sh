@@ -40,11 +40,15 @@ TIMEOUT="${FUZZ_TIMEOUT:-30}"
 NICE="${FUZZ_NICE:-10}"
 
 SAN="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
-cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
-      -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS="$SAN" -DCMAKE_C_FLAGS="$SAN" \
-      -DFLUORAY_BUILD_FUZZ=ON -DFLUORAY_BUILD_TESTS=OFF -DFLUORAY_BUILD_BENCH=OFF \
-      -DFLUORAY_BUILD_PYTHON=OFF >/dev/null
-nice -n "$NICE" cmake --build build-fuzz -j "$(nproc 2>/dev/null || echo 2)" --target "${TARGETS[@]}"
+# FUZZ_NO_BUILD=1: run the fuzzers already in build-fuzz/ (while another build of that
+# folder is running, a second configure would disturb it).
+if [ "${FUZZ_NO_BUILD:-0}" != 1 ]; then
+  cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
+        -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS="$SAN" -DCMAKE_C_FLAGS="$SAN" \
+        -DFLUORAY_BUILD_FUZZ=ON -DFLUORAY_BUILD_TESTS=OFF -DFLUORAY_BUILD_BENCH=OFF \
+        -DFLUORAY_BUILD_PYTHON=OFF >/dev/null
+  nice -n "$NICE" cmake --build build-fuzz -j "$(nproc 2>/dev/null || echo 2)" --target "${TARGETS[@]}"
+fi
 
 DATA="${FLUORAY_DATA_DIR:-$(pwd)/../shared/data}"
 REF="${FLUORAY_REFERENCE_DIR:-$(pwd)/../shared/reference}"
