@@ -6,7 +6,8 @@
 # `scripts/setup.sh fuzz ...` installs clang and libFuzzer first and runs this.
 #
 # Builds build-fuzz/ with clang and -fsanitize=fuzzer,address,undefined (the targets link
-# only fluoray_core and fluoray_io). Each target starts from tests/fuzz/corpus/<target>/
+# only fluoray_core and fluoray_io; serve_request_fuzz the service and the renderer),
+# Highway for its baseline target only. Each target starts from tests/fuzz/corpus/<target>/
 # (the kept corpus, the valid tiny files of tests/cli/make_broken_corpus.py and every
 # past finding) and the real files of its format in ../shared/data, whole: no -max_len,
 # so libFuzzer takes the largest seed as its limit and a CZI's or ND2's directory at the
@@ -40,6 +41,11 @@ TIMEOUT="${FUZZ_TIMEOUT:-30}"
 NICE="${FUZZ_NICE:-10}"
 
 SAN="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+# Highway for the baseline target only: the fuzzers test parsing and request handling,
+# and one raymarch file compiled for every x86 target under ASan and coverage takes tens
+# of CPU-minutes (serve_request_fuzz links the renderer). The ASan/UBSan test suite
+# checks the dispatched SIMD targets.
+SAN="$SAN -DHWY_COMPILE_ONLY_STATIC=1"
 # FUZZ_NO_BUILD=1: run the fuzzers already in build-fuzz/ (while another build of that
 # folder is running, a second configure would disturb it).
 if [ "${FUZZ_NO_BUILD:-0}" != 1 ]; then
