@@ -177,6 +177,19 @@ else()
   endif()
 endif()
 
+# The test programs' own files (fixtures and assertions, not what a user runs) are half
+# of a build's compile time. They are compiled at -O1 in Release and at -O0 under the
+# sanitizers, where -O1 makes a GoogleTest file about three times slower to compile
+# (tests/io/tiff_test.cpp: 18.9 s against 6.8 s) for the same run time; the libraries
+# under test keep their build type's flags.
+function(fluoray_test_compile_options target)
+  if(FLUORAY_SANITIZE)
+    target_compile_options(${target} PRIVATE -O0)
+  elseif(CMAKE_BUILD_TYPE STREQUAL "Release")
+    target_compile_options(${target} PRIVATE -O1)
+  endif()
+endfunction()
+
 if(FLUORAY_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
@@ -198,6 +211,7 @@ if(FLUORAY_BUILD_TESTS)
       add_executable(fluoray_${mod}_test ${tsrcs})
       target_link_libraries(fluoray_${mod}_test PRIVATE ${test_libs_${mod}} GTest::gtest_main)
       target_include_directories(fluoray_${mod}_test PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+      fluoray_test_compile_options(fluoray_${mod}_test)
       target_compile_definitions(fluoray_${mod}_test PRIVATE
         FLUORAY_DATA_DIR="${FLUORAY_DATA_DIR}"
         FLUORAY_REFERENCE_DIR="${FLUORAY_REFERENCE_DIR}"

@@ -12,6 +12,7 @@ file(GLOB cluster_tsrcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/cluster/*.cp
 add_executable(fluoray_cluster_test ${cluster_tsrcs})
 target_link_libraries(fluoray_cluster_test PRIVATE fluoray_cluster GTest::gtest)
 target_include_directories(fluoray_cluster_test PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+fluoray_test_compile_options(fluoray_cluster_test)
 target_compile_definitions(fluoray_cluster_test PRIVATE
   FLUORAY_DATA_DIR="${FLUORAY_DATA_DIR}"
   FLUORAY_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
