@@ -20,6 +20,7 @@
 #include "cli/render_flags.h"
 #include "core/error.h"
 #include "core/parallel.h"
+#include "io/span_reader.h"
 #ifdef FLUORAY_WITH_MPI
 #include "cluster/brick_movie.h"
 #include "cluster/frame_counter.h"
@@ -139,6 +140,7 @@ void AddMovieCommand(CLI::App &app) {
 
     cmd->callback([opt, mo, input, cmd, read] {
         SetThreadCount(opt->threads);
+        MapCachedFiles(true);  // a one-shot process (io/span_reader.h)
         MovieOutput output;
         output.path = opt->output;
         output.write.bits = opt->bits;

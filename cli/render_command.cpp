@@ -7,6 +7,7 @@
 #include "cli/command.h"
 #include "cli/read_flags.h"
 #include "cli/render_flags.h"
+#include "io/span_reader.h"
 #ifdef FLUORAY_WITH_MPI
 #include "cluster/brick_provider.h"
 #include "cluster/mpi_job.h"
@@ -49,6 +50,7 @@ void AddRenderCommand(CLI::App &app) {
             return;
         }
 #endif
+        MapCachedFiles(true);  // a one-shot process (io/span_reader.h)
         DatasetProvider provider(ReadOptionsFromFlags(*read),
                                  RenderOptionsFromFlags(*opt).memoryBudgetBytes);
         Scene scene = SceneFromInput(*input, provider, *opt, *cmd, nullptr);

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include <cstring>
 #include <exception>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <system_error>
 #include <thread>
@@ -30,6 +32,11 @@ constexpr uint64_t kChunk = uint64_t(4) << 20;
 constexpr uint64_t kHugePage = uint64_t(2) << 20;
 // Below this much data threads and O_DIRECT gain nothing.
 constexpr uint64_t kParallelMin = uint64_t(32) << 20;
+
+std::atomic<bool> mapCached{false};
+
+// Mapped volumes start on this alignment (any SIMD load of the voxels may assume it).
+constexpr uint64_t kMapAlign = 64;
 
 uint64_t AlignDown(uint64_t v, uint64_t a) {
     return v / a * a;
@@ -111,11 +118,16 @@ class SpanReader {
             }
         } closer{fd_, directFd_};
         const bool parallel = total >= kParallelMin || route_ != SpanRoute::Auto;
-        if (route_ == SpanRoute::Direct ||
-            (route_ == SpanRoute::Auto && parallel && !MostlyCached(fd_, lo, hi)))
-            directFd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC | O_DIRECT);
-        if (directFd_ < 0) ::posix_fadvise(fd_, 0, 0, POSIX_FADV_SEQUENTIAL);
-        direct_ = directFd_ >= 0;
+        const bool cached = route_ == SpanRoute::Auto && parallel && MostlyCached(fd_, lo, hi);
+        if ((route_ == SpanRoute::Map || (cached && mapCached.load(std::memory_order_relaxed))) &&
+            Mappable())
+            mapped_ = Map(lo, hi);
+        if (!mapped_) {
+            if (route_ == SpanRoute::Direct || (route_ == SpanRoute::Auto && parallel && !cached))
+                directFd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC | O_DIRECT);
+            if (directFd_ < 0) ::posix_fadvise(fd_, 0, 0, POSIX_FADV_SEQUENTIAL);
+            direct_ = directFd_ >= 0;
+        }
         MakeTasks();
 
         int threads = 1;
@@ -136,6 +148,39 @@ class SpanReader {
     }
 
   private:
+    // One span per volume, the whole volume, at an offset the mapping keeps aligned.
+    // (Spans sorted by offset, Merge; volumes that share file bytes are read, so that
+    // none sees another's writes.)
+    bool Mappable() const {
+        if (spans_.empty() || spans_.size() != dataset_->volumes.size()) return false;
+        for (size_t i = 0; i < spans_.size(); ++i) {
+            const FileSpan &s = spans_[i];
+            if (s.at != 0 || s.offset % kMapAlign != 0) return false;
+            if (i > 0 && spans_[i - 1].offset + spans_[i - 1].bytes > s.offset) return false;
+        }
+        return true;
+    }
+
+    // The volumes borrow a private mapping of file bytes [lo, hi); false (nothing changed)
+    // where the system refuses it. A file shorter than the spans is an error, as for a read.
+    bool Map(uint64_t lo, uint64_t hi) {
+        struct stat st;
+        if (::fstat(fd_, &st) != 0) return false;
+        if (uint64_t(st.st_size) < hi) Truncated(hi);
+        const uint64_t page = uint64_t(::sysconf(_SC_PAGESIZE));
+        const uint64_t a = AlignDown(lo, page), len = hi - a;
+        if (len > uint64_t(std::numeric_limits<size_t>::max() / 2)) return false;
+        void *p = ::mmap(nullptr, size_t(len), PROT_READ | PROT_WRITE, MAP_PRIVATE, fd_, off_t(a));
+        if (p == MAP_FAILED) return false;
+        ::madvise(p, size_t(len), MADV_WILLNEED);
+        const std::shared_ptr<const void> owner(
+            p, [len](const void *q) { ::munmap(const_cast<void *>(q), size_t(len)); });
+        for (const FileSpan &s : spans_)
+            dataset_->volumes[s.volume].bytes = VoxelBuffer::Borrow(
+                static_cast<uint8_t *>(p) + (s.offset - a), size_t(s.bytes), owner);
+        return true;
+    }
+
     void Check() {
         if (!SpansTile(spans_, *dataset_))
             throw FileError(path_, "internal: the data spans do not tile the volumes");
@@ -218,6 +263,15 @@ class SpanReader {
 
     void DoTask(const Task &task, Worker *w) {
         const uint64_t c0 = task.chunk * kChunk, c1 = c0 + kChunk;
+        if (mapped_) {
+            for (size_t i = task.begin; i < task.end; ++i) {
+                const FileSpan &s = spans_[spanOf_[i]];
+                const uint64_t a = std::max(s.offset, c0), b = std::min(s.offset + s.bytes, c1);
+                Scan(dataset_->volumes[s.volume], s.volume, s.at + (a - s.offset), size_t(b - a),
+                     w);
+            }
+            return;
+        }
         uint64_t need0 = c1, need1 = c0;  // file bytes of this chunk the spans want
         for (size_t i = task.begin; i < task.end; ++i) {
             const FileSpan &s = spans_[spanOf_[i]];
@@ -322,6 +376,7 @@ class SpanReader {
     Dataset *dataset_;
     SpanRoute route_;
     int fd_ = -1, directFd_ = -1;
+    bool mapped_ = false;
     std::atomic<bool> direct_{false}, failed_{false};
     std::vector<uint32_t> spanOf_;
     std::vector<Task> tasks_;
@@ -353,6 +408,10 @@ bool SpansTile(const std::vector<FileSpan> &spans, const Dataset &dataset) {
         if (filled != dataset.volumes[v].bytes.size()) return false;
     }
     return k == order.size();
+}
+
+void MapCachedFiles(bool on) {
+    mapCached.store(on);
 }
 
 void ReadSpans(const std::string &path, const std::vector<FileSpan> &spans, Dataset *dataset,

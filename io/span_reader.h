@@ -35,8 +35,20 @@ bool SpansTile(const std::vector<FileSpan> &spans, const Dataset &dataset);
 
 // How ReadSpans moves the bytes: Auto picks as the file comment says; Direct (O_DIRECT
 // and threads whatever the size or cache state, still pread where the file system
-// refuses O_DIRECT) and Buffered (threaded pread) exist so that tests reach both.
-enum class SpanRoute { Auto, Direct, Buffered };
+// refuses O_DIRECT), Buffered (threaded pread) and Map (below, whatever the size or cache
+// state and the process setting) exist so that tests reach each.
+//
+// Map: where each volume is one span whose file offset is a multiple of 64 bytes, the
+// volumes borrow a private mapping of the file (VoxelBuffer::Borrow; copy on write)
+// instead of being read: pages already in the page cache are neither zeroed nor copied,
+// and the range scan, in parallel, is the only pass over them. Auto maps a mostly cached
+// file of 32 MiB or more only when MapCachedFiles(true) was called: a mapped file that
+// another program shortens while the volume lives ends the process (SIGBUS), so one-shot
+// commands (fluoray render, movie) opt in and a long-running server does not.
+enum class SpanRoute { Auto, Direct, Buffered, Map };
+
+// Lets ReadSpans's Auto route map cached files in this process (off by default).
+void MapCachedFiles(bool on);
 
 // Reads the spans of the file `path` into the dataset's allocated volumes. The spans must
 // cover every volume exactly once (each byte of each volume by one span; spans may share

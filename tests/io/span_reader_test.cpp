@@ -149,6 +149,55 @@ TEST(SpanReader, AShortFileNamesItselfAndTheTruncation) {
     EXPECT_THROW(ReadSpans(f.dir / "missing.bin", f.Spans(), &d), Error);
 }
 
+TEST(SpanReader, MappedVolumesBorrowThePrivateMappingOfTheFile) {
+    // Two 64 x 64 x 5 u16 volumes back to back after a header of 128 bytes (a multiple of
+    // 64: mapped) or 107 (read instead): the same voxels and ranges either way; a write to
+    // a mapped volume stays in the process; a short file is an error naming it.
+    testing::TempDir dir;
+    const size_t n = size_t(64) * 64 * 5;
+    for (uint64_t header : {uint64_t(128), uint64_t(107)}) {
+        const std::string path = dir / ("mapped" + std::to_string(header) + ".bin");
+        std::vector<uint16_t> samples(2 * n);
+        for (size_t i = 0; i < samples.size(); ++i) samples[i] = Pattern(i);
+        samples[n - 1] = 65535;  // volume 0's maximum, its last voxel
+        samples[n] = 3;          // volume 1's minimum, its first
+        Bytes bytes(header, 'h');
+        bytes.resize(header + samples.size() * 2);
+        std::memcpy(bytes.data() + header, samples.data(), samples.size() * 2);
+        testing::WriteFile(path, bytes);
+        const std::vector<FileSpan> spans = {{header, n * 2, 0, 0}, {header + n * 2, n * 2, 1, 0}};
+        Dataset d = U16Volumes(2, glm::ivec3(64, 64, 5));
+        ReadSpans(path, spans, &d, SpanRoute::Map);
+        for (size_t v = 0; v < 2; ++v) {
+            const uint16_t *want = samples.data() + v * n;
+            EXPECT_EQ(d.volumes[v].bytes.Borrowed(), header % 64 == 0) << header;
+            EXPECT_EQ(std::memcmp(d.volumes[v].bytes.data(), want, n * 2), 0) << header;
+            auto [lo, hi] = std::minmax_element(want, want + n);
+            EXPECT_EQ(d.volumes[v].dataMin, float(*lo)) << header;
+            EXPECT_EQ(d.volumes[v].dataMax, float(*hi)) << header;
+        }
+        EXPECT_EQ(d.volumes[0].dataMax, 65535.0f);
+        EXPECT_EQ(d.volumes[1].dataMin, 3.0f);
+        d.volumes[0].Data<uint16_t>()[0] = 1;  // copy on write: the file keeps its bytes
+        EXPECT_EQ(testing::ReadAll(path), bytes) << header;
+        // Volumes on the same file bytes are read, each its own copy.
+        Dataset same = U16Volumes(2, glm::ivec3(64, 64, 5));
+        ReadSpans(path, {{header, n * 2, 0, 0}, {header, n * 2, 1, 0}}, &same, SpanRoute::Map);
+        EXPECT_FALSE(same.volumes[1].bytes.Borrowed());
+        EXPECT_EQ(std::memcmp(same.volumes[1].bytes.data(), samples.data(), n * 2), 0);
+        // A third volume past the end of the file.
+        Dataset three = U16Volumes(3, glm::ivec3(64, 64, 5));
+        try {
+            ReadSpans(path, {spans[0], spans[1], {header + 4 * n, n * 2, 2, 0}}, &three,
+                      SpanRoute::Map);
+            ADD_FAILURE() << "no error, header " << header;
+        } catch (const Error &e) {
+            EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+        }
+    }
+}
+
 // The TIFF stack's fast route (uncompressed strips read by ReadSpans) and libtiff's
 // decoding of the same stack deflate-compressed give the same voxels and ranges.
 TEST(SpanReader, UncompressedTiffStripsMatchTheDecodedStack) {
