@@ -12,8 +12,10 @@
 #   noisy    512x512x128: camera offset + Gaussian noise, blobs and filaments
 #   real     ../shared/data/neubias_xyzc_16bit__dna_conf_wf.tif (133x130x45, 2 channels)
 #            scaled to 532x520x135; real2 is both channels (two channels in depth mode)
-#   big      (full only) the phantom mirrored to 1024x1024x1040 (2.18 GB) and big1000, the
-#            same file's first 1000 slices (2.10 GB): the time per voxel either side of 2 GiB
+#   big      (full only) the phantom mirrored to 1024x1024x2100 (4.4 GB, past the 32-bit
+#            offsets: the packets' 64-bit addressing), big2048 its first 2048 slices (4 GiB,
+#            the largest the 32-bit offsets take) and big1000 its first 1000 (2.10 GB): the
+#            time per voxel either side of 2 and of 4 GiB
 # Transfer functions (the CLI's --low --alpha --gamma3d --offset --sample-rate; colour
 # 0.3,1,0.4): race 0.07 0.7 0.7 1 1, defaults (FluoRender's) 0 0.7 0.7 1 2, sparse
 # 0.3 0.7 1 1 1, dense 0 0.1 1 1 1; MIP modes at alpha 1.
@@ -22,8 +24,9 @@
 # zoom 1.4.
 #
 # Per row: `process` is the wall time of a whole `fluoray render ... -o out.exr --threads 2`
-# (best of REPEATS), `own` what that process reports for its RenderScene (reading the file
-# included), `read` the file read from the page cache (dd, best of REPEATS), `vtk` the best
+# (best of REPEATS), `process CPU` its user + system time (best of REPEATS; steadier than
+# wall time on a shared machine), `own` what that process reports for its RenderScene
+# (reading the file included), `read` the file read from the page cache (dd, best of REPEATS), `vtk` the best
 # VTK engine's median frame (3 timed frames after a warm-up, in a process of its own), and
 # the ratios vtk/process and process/(own march + read). Rows without a VTK path say why.
 # Then: threads 1 vs 2 of the race frame (`own` and process, the serial and parallel parts
@@ -65,7 +68,8 @@ if [ -f "$src" ] && [ ! -f "$work/real2/volume.nhdr" ]; then
     printf 'NRRD0004\ntype: unsigned short\ndimension: 4\nsizes: 532 520 135 2\nkinds: domain domain domain list\nspacings: 1 1 1 nan\nendian: little\nencoding: raw\ndata file: volume.raw\n' > "$work/real2/volume.nhdr"
 fi
 if [ "$suite" = full ] && [ ! -f "$work/big1000/volume.nhdr" ]; then
-    $PY "$here/suite_volumes.py" tile "$work/big" "$work/phantom/volume.raw" 512x512x128 1024x1024x1040
+    $PY "$here/suite_volumes.py" tile "$work/big" "$work/phantom/volume.raw" 512x512x128 1024x1024x2100
+    $PY "$here/suite_volumes.py" header "$work/big2048" 1024x1024x2048 "$work/big/volume.raw"
     $PY "$here/suite_volumes.py" header "$work/big1000" 1024x1024x1000 "$work/big/volume.raw"
 fi
 size_of() { sed -n 's/^sizes: \([0-9]*\) \([0-9]*\) \([0-9]*\).*/\1x\2x\3/p' "$work/$1/volume.nhdr"; }
@@ -98,12 +102,13 @@ row() {
     esac
     [ "$proj" = persp ] && flags="$flags --perspective 30"
     file="$work/$vol/volume.nhdr"
-    proc="" own="" rd=""
+    proc="" own="" rd="" cpu=""
     for i in $(seq "$repeats"); do
         start=$(date +%s.%N)
-        out=$("$F" render "$file" -o "$work/out.exr" $flags)
+        out=$(/usr/bin/time -f "%U %S" -o "$work/time.txt" "$F" render "$file" -o "$work/out.exr" $flags)
         end=$(date +%s.%N)
         proc="$proc $(echo "($end - $start) * 1000" | bc -l)"
+        cpu="$cpu $(awk '{print ($1 + $2) * 1000}' "$work/time.txt")"
         own="$own $(echo "$out" | sed -n 's/.*, \([0-9]*\) ms on.*/\1/p')"
         start=$(date +%s.%N)
         dd if="$work/$vol/volume.raw" of=/dev/null bs=4M 2>/dev/null
@@ -113,6 +118,7 @@ row() {
     proc=$(echo $proc | tr ' ' '\n' | best)
     own=$(echo $own | tr ' ' '\n' | best)
     rd=$(echo $rd | tr ' ' '\n' | best)
+    cpu=$(echo $cpu | tr ' ' '\n' | best)
     # The march alone, in-process (raymarch_bench --race-render: volume in memory, grid
     # built once, median of 3 frames after a warm-up).
     march=none
@@ -134,7 +140,7 @@ row() {
     esac
     vtk="" why=""
     case $vol/$mode in
-    big*) why="no VTK row: its ray casters take several times the 2 GB volume in memory" ;;
+    big*) why="no VTK row: its ray casters take several times the 2-4 GB volume in memory" ;;
     */depth2) why="no VTK row: vtk_render.py has no two-volume path" ;;
     *)
         for engine in fixedpoint gpu; do
@@ -147,7 +153,7 @@ row() {
         vtk=$(echo $vtk | tr ' ' '\n' | best)
         ;;
     esac
-    echo "row vol=$vol tf=$tf mode=$mode proj=$proj image=$image process=$proc own=$own march=$march read=$rd vtk=${vtk:-none} why=${why:-}" | tee -a "$log"
+    echo "row vol=$vol tf=$tf mode=$mode proj=$proj image=$image process=$proc cpu=$cpu own=$own march=$march read=$rd vtk=${vtk:-none} why=${why:-}" | tee -a "$log"
 }
 
 row phantom race dvr ortho 1024
@@ -169,7 +175,7 @@ if [ "$suite" = full ]; then
     row real defaults cmip persp 1024
     row real2 defaults depth2 ortho 1024
     row real2 defaults depth2 persp 512
-    for vol in big big1000; do
+    for vol in big big2048 big1000; do
         for mode in dvr mip; do row $vol defaults $mode ortho 512; done
     done
 fi
@@ -177,15 +183,16 @@ fi
 # 3. Threads: the race frame's own time and process at 1 and 2 threads.
 flags="--mode dvr --azimuth 30 --elevation 20 --zoom 1.4 --size 1024x1024 --sample-rate 1 --low 0.07 --color 0.3,1,0.4"
 for t in 1 2; do
-    own="" proc=""
+    own="" proc="" cpu=""
     for i in $(seq "$repeats"); do
         start=$(date +%s.%N)
-        out=$("$F" render "$work/phantom/volume.nhdr" -o "$work/out.exr" $flags --threads $t)
+        out=$(/usr/bin/time -f "%U %S" -o "$work/time.txt" "$F" render "$work/phantom/volume.nhdr" -o "$work/out.exr" $flags --threads $t)
         end=$(date +%s.%N)
         proc="$proc $(echo "($end - $start) * 1000" | bc -l)"
+        cpu="$cpu $(awk '{print ($1 + $2) * 1000}' "$work/time.txt")"
         own="$own $(echo "$out" | sed -n 's/.*, \([0-9]*\) ms on.*/\1/p')"
     done
-    echo "threads t=$t own=$(echo $own | tr ' ' '\n' | best) process=$(echo $proc | tr ' ' '\n' | best)" | tee -a "$log"
+    echo "threads t=$t own=$(echo $own | tr ' ' '\n' | best) process=$(echo $proc | tr ' ' '\n' | best) cpu=$(echo $cpu | tr ' ' '\n' | best)" | tee -a "$log"
 done
 
 # 4. The movie: 12 frames of the race at 1024², PNG; the render-only rate is the frames
@@ -218,15 +225,15 @@ for line in open(sys.argv[1]):
         threads[int(kv["t"])] = kv
     else:
         movie = kv
-print("| volume | tf | mode | proj | image | process ms | own ms | march ms | read ms | "
-      "process / (march + read) | best VTK ms | VTK / march | VTK / process |")
-print("|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+print("| volume | tf | mode | proj | image | process ms | process CPU ms | own ms | march ms | "
+      "read ms | process / (march + read) | best VTK ms | VTK / march | VTK / process |")
+print("|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
 for r in rows:
     p, o, rd = float(r["process"]), float(r["own"]), float(r["read"])
     m = float(r["march"]) if r["march"] not in ("none", "") else None
     vtk = float(r["vtk"]) if r["vtk"] != "none" else None
-    print("| %s | %s | %s | %s | %s | %.0f | %.0f | %s | %.0f | %s | %s | %s | %s |" % (
-        r["vol"], r["tf"], r["mode"], r["proj"], r["image"], p, o,
+    print("| %s | %s | %s | %s | %s | %.0f | %s | %.0f | %s | %.0f | %s | %s | %s | %s |" % (
+        r["vol"], r["tf"], r["mode"], r["proj"], r["image"], p, r.get("cpu", "-"), o,
         "%.0f" % m if m else "-", rd, "%.2f" % (p / (m + rd)) if m else "-",
         "%.0f" % vtk if vtk else "-", "%.2fx" % (vtk / m) if vtk and m else "-",
         "%.2fx" % (vtk / p) if vtk else r["why"]))
@@ -238,6 +245,8 @@ if 1 in threads and 2 in threads:
         print("%s: 1 thread %.0f ms, 2 threads %.0f ms, speed-up %.2f; serial %.0f ms (%.0f%% of "
               "the 2-thread frame), parallel %.0f ms; Amdahl at 64 cores: %.0f ms"
               % (key, t1, t2, t1 / t2, ser, 100.0 * ser / t2, par, ser + par / 64.0))
+    print("process CPU: 1 thread %s ms, 2 threads %s ms" % (threads[1].get("cpu", "-"),
+                                                         threads[2].get("cpu", "-")))
 if movie and movie.get("fps") and movie.get("rendering_share"):
     fps, share = float(movie["fps"]), float(movie["rendering_share"]) / 100.0
     print("movie: %.2f frames/s; render-only %.2f frames/s; ratio %.2f" % (fps, fps / share, share))
