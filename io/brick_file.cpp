@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "io/lsm.h"
+#include "io/nrrd.h"
 #include "io/ome_tiff.h"
 #include "io/tiff.h"
 #include "io/tiff_frames.h"
@@ -169,6 +170,7 @@ std::shared_ptr<BrickSource> OpenFileBrickSource(const std::string &path,
                                                  int frame) {
     const std::string format = DetectFormat(path);
     if (format == "tiff") return OpenTiff(path, options, channel, frame);
+    if (format == "nrrd") return OpenNrrdBrickSource(path, options, channel, frame);
     if (format == "ome-zarr" || format == "ims") {
         // One level (ReadOptions::level, else 0): only the chunks or hyperslab a box needs.
         std::shared_ptr<const MultiscaleImage> image = OpenMultiscale(path, options);

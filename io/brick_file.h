@@ -5,6 +5,8 @@
 // - TIFF stacks and ImageJ hyperstacks (the layouts io/tiff_frames.h handles): only the
 //   pages (z planes) a box needs; uncompressed strip pages only the rows and columns of
 //   the box, compressed or tiled pages decoded a page at a time.
+// - raw NRRD (attached or detached, one data file; io/nrrd.h): only the rows of the box,
+//   read with pread; gzip, bzip2 and ascii NRRD have no brick reader.
 // - OME-Zarr stores and Imaris files (io/multiscale.h): one level (ReadOptions::level,
 //   else level 0), only the chunks (Zarr) or the hyperslab (HDF5) a box needs.
 // Other files (and TIFF layouts that reader declines) have no brick reader:

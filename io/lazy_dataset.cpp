@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/text.h"
 #include "io/multiscale.h"
+#include "io/nrrd.h"
 #include "io/series.h"
 #include "io/slices.h"
 #include "io/tiff.h"
@@ -204,6 +205,37 @@ class MultiscaleDataset : public LazyDataset {
     int level_ = 0;
 };
 
+// A raw NRRD (io/nrrd.h): one time point's samples read per frame, nothing at open.
+class NrrdFramesDataset : public LazyDataset {
+  public:
+    NrrdFramesDataset(const std::string &path, DatasetInfo info, const ReadOptions &options)
+        : path_(path) {
+        options_ = options;
+        info_ = std::move(info);
+    }
+    const char *Kind() const override { return "nrrd-frames"; }
+    std::string FrameFile(int) const override { return path_; }
+
+  protected:
+    std::vector<Volume> Read(int t) const override {
+        std::vector<Volume> out;
+        for (int c = 0; c < info_.channels; ++c) {
+            std::shared_ptr<BrickSource> src = OpenNrrdBrickSource(path_, options_, c, t);
+            if (!src) throw FileError(path_, "no longer a raw NRRD");
+            Volume v = src->Read(WholeBox(info_.size));
+            // ReadNrrd's ranges (io/samples.h FinishDataset).
+            v.ComputeRange();
+            if (v.type == VoxelType::F32 && options_.rangeMin != options_.rangeMax)
+                v.rangeMin = options_.rangeMin, v.rangeMax = options_.rangeMax;
+            out.push_back(std::move(v));
+        }
+        return out;
+    }
+
+  private:
+    std::string path_;
+};
+
 // Any other file: read whole at open.
 class ResidentDataset : public LazyDataset {
   public:
@@ -253,6 +285,11 @@ std::unique_ptr<LazyDataset> OpenAsStored(const std::string &path, const ReadOpt
         TiffFrameLayout layout;
         if (ReadTiffFrameLayout(*file, &layout))
             return std::make_unique<TiffFramesDataset>(std::move(file), std::move(layout), one);
+    }
+    if (DetectFormat(path) == "nrrd") {
+        DatasetInfo info;
+        if (ReadNrrdRawInfo(path, &info))
+            return std::make_unique<NrrdFramesDataset>(path, std::move(info), one);
     }
     return std::make_unique<ResidentDataset>(ReadDataset(path, one), one);
 }

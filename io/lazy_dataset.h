@@ -7,6 +7,7 @@
 //     (io/tiff_frames.h);
 //   - an OME-Zarr store or Imaris file (io/multiscale.h): one level's chunks of time
 //     point t;
+//   - a raw NRRD (one data file, io/nrrd.h): the rows of time point t;
 //   - any other file: read whole at open (formats without a frame-level reader yet),
 //     ReadFrame copies one time point out.
 // Time points are numbered as ReadDataset numbers them (0-based, sorted series numbers),
@@ -37,7 +38,8 @@ class LazyDataset {
     // Voxel bytes of one time point, all channels.
     uint64_t FrameBytes() const;
     // "series" (one file per time point), "tiff-frames" (pages of one 4D file),
-    // "multiscale" (one level of an OME-Zarr or Imaris file, by region) or "resident"
+    // "multiscale" (one level of an OME-Zarr or Imaris file, by region), "nrrd-frames"
+    // (a raw NRRD, one time point's rows) or "resident"
     // (whole file read at open).
     virtual const char *Kind() const = 0;
     // The file holding time point t (the first of its files for a multi-file point).

@@ -1,5 +1,10 @@
 #include "io/nrrd.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cerrno>
 #include <cmath>
@@ -313,12 +318,30 @@ void ParseAscii(const std::string &name, const ByteView &b, SampleType type, siz
     }
 }
 
-}  // namespace
+// What the header says, checked (steps 1 to 4 of ReadNrrd).
+struct NrrdLayout {
+    NrrdHeader h;
+    SampleType type = SampleType::U8;
+    glm::ivec3 size{1};
+    int channels = 1, frames = 1;
+    SampleStrides strides{0, 0, 0, 0, 0};
+    uint64_t total = 0;  // bytes of every sample
+    DatasetInfo info;    // path, format, spacing, unit
+    std::string encoding;
+    bool bigEndian = false;
+    int64_t lineSkip = 0, byteSkip = 0;
+    bool attached = true;
+    std::vector<std::string> dataFiles;  // detached: the data files, full paths
+    size_t fileCount = 1;
+    uint64_t perFile = 0;  // bytes of samples per data file
+};
 
-Dataset ReadNrrd(const std::string &path, const ReadOptions &options) {
-    MappedFile file(path);
-    ByteView bytes(path, file.Data(), file.Size());
-    NrrdHeader h = ParseHeader(path, bytes);
+// Steps 1 to 4 of reading a NRRD: the header's sizes, axes, spacing, encoding and data
+// files, checked, before any voxel is touched.
+NrrdLayout ParseLayout(const std::string &path, const ByteView &bytes) {
+    NrrdLayout L;
+    L.h = ParseHeader(path, bytes);
+    NrrdHeader &h = L.h;
     auto field = [&](const char *name) -> std::string {
         auto it = h.fields.find(name);
         return it == h.fields.end() ? std::string() : it->second;
@@ -330,7 +353,7 @@ Dataset ReadNrrd(const std::string &path, const ReadOptions &options) {
     };
 
     // Step 1: type, dimension and sizes.
-    SampleType type;
+    SampleType &type = L.type;
     if (!ParseType(require("type"), &type))
         throw FileError(path, "unsupported type \"" + field("type") + "\"");
     int64_t dim;
@@ -381,9 +404,9 @@ Dataset ReadNrrd(const std::string &path, const ReadOptions &options) {
             roles[3] = (kd.empty() || kd == "time" || kd == "domain" || kd == "space") ? kT : kC;
         }
     }
-    glm::ivec3 size(1);
-    int channels = 1, frames = 1;
-    SampleStrides strides{0, 0, 0, 0, 0};
+    glm::ivec3 &size = L.size;
+    int &channels = L.channels, &frames = L.frames;
+    SampleStrides &strides = L.strides;
     uint64_t stride = 1;
     std::vector<size_t> spatialAxes;
     for (size_t a = 0; a < size_t(dim); ++a) {
@@ -409,7 +432,7 @@ Dataset ReadNrrd(const std::string &path, const ReadOptions &options) {
         }
         stride *= uint64_t(n);  // cannot overflow: checked below before any use
     }
-    uint64_t total;
+    uint64_t &total = L.total;
     std::vector<uint64_t> factors(sizes.begin(), sizes.end());
     {
         uint64_t p = 1;
@@ -420,8 +443,7 @@ Dataset ReadNrrd(const std::string &path, const ReadOptions &options) {
     }
 
     // Step 3: spacing and units, for the spatial axes in x, y, z order.
-    Dataset dataset;
-    DatasetInfo &info = dataset.info;
+    DatasetInfo &info = L.info;
     info.path = path;
     info.format = "nrrd";
     std::vector<std::string> spacingWords = Words(field("spacings"));
@@ -454,14 +476,15 @@ Dataset ReadNrrd(const std::string &path, const ReadOptions &options) {
     if (!unitSeen.empty()) info.unit = unitSeen;
 
     // Step 4: where the data are and how they are encoded.
-    std::string encoding = Lower(require("encoding"));
+    std::string &encoding = L.encoding;
+    encoding = Lower(require("encoding"));
     if (encoding == "gz") encoding = "gzip";
     if (encoding == "bz2") encoding = "bzip2";
     if (encoding == "txt" || encoding == "text") encoding = "ascii";
     if (encoding != "raw" && encoding != "gzip" && encoding != "bzip2" && encoding != "ascii")
         throw FileError(path, "encoding \"" + encoding + "\" not supported");
-    bool bigEndian = Lower(field("endian")) == "big";
-    int64_t lineSkip = 0, byteSkip = 0;
+    L.bigEndian = Lower(field("endian")) == "big";
+    int64_t &lineSkip = L.lineSkip, &byteSkip = L.byteSkip;
     if (!field("line skip").empty() && (!ParseInt64(field("line skip"), &lineSkip) || lineSkip < 0))
         throw FileError(path, "bad \"line skip\" \"" + field("line skip") + "\"");
     if (!field("byte skip").empty() &&
@@ -470,8 +493,9 @@ Dataset ReadNrrd(const std::string &path, const ReadOptions &options) {
     if (byteSkip == -1 && encoding != "raw")
         throw FileError(path, "\"byte skip: -1\" is only allowed with raw encoding");
 
-    std::vector<std::string> dataFiles;
-    bool attached = field("data file").empty();
+    std::vector<std::string> &dataFiles = L.dataFiles;
+    L.attached = field("data file").empty();
+    const bool attached = L.attached;
     if (attached) {
         if (h.endOfFile) throw FileError(path, "no data after the header (and no \"data file\")");
     } else {
@@ -486,11 +510,70 @@ Dataset ReadNrrd(const std::string &path, const ReadOptions &options) {
         for (std::string &f : dataFiles)
             if (f.empty() || f[0] != '/') f = DirName(path) + f;
     }
-    size_t fileCount = attached ? 1 : dataFiles.size();
+    const size_t fileCount = attached ? 1 : dataFiles.size();
+    L.fileCount = fileCount;
     if (total % fileCount != 0)
         throw FileError(path, std::to_string(fileCount) + " data files cannot split " +
                                   std::to_string(total) + " bytes evenly");
-    const uint64_t perFile = total / fileCount;
+    L.perFile = total / fileCount;
+    return L;
+}
+
+// What `info` shows of the header (the byte order as the samples were decoded).
+void AddInfoFields(const NrrdLayout &L, bool bigEndian, DatasetInfo *info) {
+    auto field = [&](const char *name) -> std::string {
+        auto it = L.h.fields.find(name);
+        return it == L.h.fields.end() ? std::string() : it->second;
+    };
+    info->extra.emplace_back("nrrd type", SampleTypeName(L.type));
+    info->extra.emplace_back("encoding", L.encoding);
+    if (SampleBytes(L.type) > 1) info->extra.emplace_back("endian", bigEndian ? "big" : "little");
+    if (!L.attached) info->extra.emplace_back("data files", std::to_string(L.fileCount));
+    if (!field("content").empty()) info->extra.emplace_back("content", field("content"));
+    if (!field("kinds").empty()) info->extra.emplace_back("kinds", field("kinds"));
+    for (size_t i = 0; i < L.h.keyValues.size() && i < 32; ++i)
+        info->extra.push_back(L.h.keyValues[i]);
+}
+
+// The raw samples of one data file (`whole`: its bytes after any attached header), after
+// the line and byte skips, checked to hold perFile bytes.
+ByteView RawPayload(const NrrdLayout &L, const std::string &name, const ByteView &whole) {
+    const size_t start = SkipLines(name, whole, L.lineSkip);
+    ByteView rest = whole.Sub(start, whole.Size() - start, "data after line skip");
+    const uint64_t skip = L.byteSkip == -1
+                              ? (rest.Size() >= L.perFile ? rest.Size() - L.perFile : 0)
+                              : uint64_t(L.byteSkip);
+    if (skip > rest.Size() || rest.Size() - skip < L.perFile)
+        throw FileError(name, "truncated: raw data need " + std::to_string(L.perFile) +
+                                  " bytes after a skip of " + std::to_string(skip) +
+                                  ", the file holds " +
+                                  std::to_string(rest.Size() > skip ? rest.Size() - skip : 0));
+    return rest.Sub(skip, L.perFile, "raw data");
+}
+
+}  // namespace
+
+Dataset ReadNrrd(const std::string &path, const ReadOptions &options) {
+    MappedFile file(path);
+    ByteView bytes(path, file.Data(), file.Size());
+    const NrrdLayout L = ParseLayout(path, bytes);
+    const NrrdHeader &h = L.h;
+    const SampleType type = L.type;
+    const glm::ivec3 size = L.size;
+    const int channels = L.channels, frames = L.frames;
+    const SampleStrides strides = L.strides;
+    const uint64_t total = L.total;
+    Dataset dataset;
+    dataset.info = L.info;
+    DatasetInfo &info = dataset.info;
+    const std::string encoding = L.encoding;
+    bool bigEndian = L.bigEndian;
+    const int64_t lineSkip = L.lineSkip;
+    int64_t byteSkip = L.byteSkip;
+    const std::vector<std::string> &dataFiles = L.dataFiles;
+    const bool attached = L.attached;
+    const size_t fileCount = L.fileCount;
+    const uint64_t perFile = L.perFile;
 
     // Step 5: map each data file and find its payload, checked against what it holds.
     std::vector<std::unique_ptr<MappedFile>> maps;
@@ -503,19 +586,11 @@ Dataset ReadNrrd(const std::string &path, const ReadOptions &options) {
             maps.push_back(std::make_unique<MappedFile>(name));
             whole = ByteView(name, maps.back()->Data(), maps.back()->Size());
         }
-        size_t start = SkipLines(name, whole, lineSkip);
-        ByteView rest = whole.Sub(start, whole.Size() - start, "data after line skip");
         if (encoding == "raw") {
-            uint64_t skip = byteSkip == -1 ? (rest.Size() >= perFile ? rest.Size() - perFile : 0)
-                                           : uint64_t(byteSkip);
-            if (skip > rest.Size() || rest.Size() - skip < perFile)
-                throw FileError(name,
-                                "truncated: raw data need " + std::to_string(perFile) +
-                                    " bytes after a skip of " + std::to_string(skip) +
-                                    ", the file holds " +
-                                    std::to_string(rest.Size() > skip ? rest.Size() - skip : 0));
-            payloads.push_back(rest.Sub(skip, perFile, "raw data"));
+            payloads.push_back(RawPayload(L, name, whole));
         } else {
+            size_t start = SkipLines(name, whole, lineSkip);
+            ByteView rest = whole.Sub(start, whole.Size() - start, "data after line skip");
             payloads.push_back(rest);
             if (encoding == "gzip" && perFile + uint64_t(byteSkip) > MaxInflatedBytes(rest.Size()))
                 throw FileError(name, "header declares " + std::to_string(perFile) +
@@ -593,15 +668,177 @@ Dataset ReadNrrd(const std::string &path, const ReadOptions &options) {
     }
 
     // Step 7: what `info` shows.
-    info.extra.emplace_back("nrrd type", SampleTypeName(type));
-    info.extra.emplace_back("encoding", encoding);
-    if (SampleBytes(type) > 1) info.extra.emplace_back("endian", bigEndian ? "big" : "little");
-    if (!attached) info.extra.emplace_back("data files", std::to_string(fileCount));
-    if (!field("content").empty()) info.extra.emplace_back("content", field("content"));
-    if (!field("kinds").empty()) info.extra.emplace_back("kinds", field("kinds"));
-    for (size_t i = 0; i < h.keyValues.size() && i < 32; ++i) info.extra.push_back(h.keyValues[i]);
+    AddInfoFields(L, bigEndian, &info);
     FinishDataset(&dataset, options, !rangesKnown);
     return dataset;
+}
+
+}  // namespace fluoray
+
+namespace fluoray {
+
+namespace {
+
+// A raw NRRD's samples read box by box: the box's rows with pread (runs of rows that
+// follow each other in the file in one call of at most kSpanBytes), converted to the
+// storage type as ReadNrrd converts them. No mapping: the page cache holds what is read,
+// not this process.
+class NrrdBrickSource final : public BrickSource {
+  public:
+    NrrdBrickSource(const NrrdLayout &L, std::string dataFile, uint64_t payloadStart,
+                    const ReadOptions &options, int channel, int frame)
+        : name_(L.info.path),
+          dataFile_(std::move(dataFile)),
+          type_(L.type),
+          bigEndian_(L.bigEndian),
+          strides_(L.strides) {
+        if (channel < 0 || channel >= L.channels)
+            throw FileError(name_, "channel " + std::to_string(channel) + " does not exist (" +
+                                       std::to_string(L.channels) + " channels)");
+        if (frame < 0 || frame >= L.frames)
+            throw FileError(name_, "time point " + std::to_string(frame) + " does not exist (" +
+                                       std::to_string(L.frames) + " time points)");
+        // The spacing ReadDataset gives (io/format.h, ApplySpacingDefaults).
+        Dataset shape;
+        shape.info = L.info;
+        if (options.defaultSpacing) ApplySpacingDefaults(shape);
+        header_.size = L.size;
+        header_.type = StorageType(L.type);
+        header_.spacing = shape.info.spacing;
+        header_.unit = shape.info.unit;
+        if (header_.type == VoxelType::F32 && options.rangeMin != options.rangeMax) {
+            header_.rangeMin = options.rangeMin, header_.rangeMax = options.rangeMax;
+            header_.rangeGiven = true;
+        }
+        const uint64_t sb = SampleBytes(type_);
+        origin_ =
+            payloadStart + (uint64_t(channel) * strides_.c + uint64_t(frame) * strides_.t) * sb;
+        fd_ = ::open(dataFile_.c_str(), O_RDONLY | O_CLOEXEC);
+        if (fd_ < 0) throw FileError(dataFile_, std::string("cannot open: ") + strerror(errno));
+    }
+    ~NrrdBrickSource() override {
+        if (fd_ >= 0) ::close(fd_);
+    }
+
+    const VolumeHeader &Header() const override { return header_; }
+    std::string Name() const override { return name_; }
+    size_t BytesRead() const override { return bytesRead_.load(); }
+
+    Volume Read(const VoxelBox &box) const override {
+        CheckBrickBox(*this, box);
+        const glm::ivec3 s = box.Size();
+        Volume out(s, header_.type, header_.spacing, header_.unit);
+        ApplyRange(header_, &out);
+        const uint64_t sb = SampleBytes(type_);
+        const uint64_t xStride = strides_.x * sb, yStride = strides_.y * sb;
+        // One row of the box: from its first sample to its last.
+        const size_t rowSpan = size_t(uint64_t(s.x - 1) * xStride + sb);
+        const int maxRows = int(std::max<uint64_t>(
+            1, std::min<uint64_t>(uint64_t(s.y), yStride > 0 ? kSpanBytes / yStride : 1)));
+        std::vector<uint8_t> span;
+        for (int z = 0; z < s.z; ++z)
+            for (int y = 0; y < s.y;) {
+                const int n = std::min(maxRows, s.y - y);
+                const uint64_t at = origin_ + (uint64_t(box.lo.x) * strides_.x +
+                                               uint64_t(box.lo.y + y) * strides_.y +
+                                               uint64_t(box.lo.z + z) * strides_.z) *
+                                                  sb;
+                const size_t bytes = size_t(uint64_t(n - 1) * yStride) + rowSpan;
+                span.resize(bytes);
+                ReadAt(at, span.data(), bytes);
+                for (int k = 0; k < n; ++k)
+                    ConvertSamples(span.data() + size_t(uint64_t(k) * yStride), type_, bigEndian_,
+                                   size_t(s.x), size_t(xStride), &out,
+                                   (size_t(z) * size_t(s.y) + size_t(y + k)) * size_t(s.x));
+                bytesRead_ += bytes;
+                y += n;
+            }
+        return out;
+    }
+
+  private:
+    void ReadAt(uint64_t offset, uint8_t *dst, size_t n) const {
+        while (n > 0) {
+            const ssize_t got = ::pread(fd_, dst, n, off_t(offset));
+            if (got < 0 && errno == EINTR) continue;
+            if (got <= 0)
+                throw FileError(dataFile_, got < 0 ? std::string("read failed: ") + strerror(errno)
+                                                   : "truncated: samples at offset " +
+                                                         std::to_string(offset) +
+                                                         " lie past the end of the file");
+            dst += got, n -= size_t(got), offset += uint64_t(got);
+        }
+    }
+
+    static constexpr uint64_t kSpanBytes = uint64_t(4) << 20;
+
+    std::string name_, dataFile_;
+    SampleType type_;
+    bool bigEndian_;
+    SampleStrides strides_;
+    uint64_t origin_ = 0;  // the file offset of this channel's and time point's sample 0
+    VolumeHeader header_;
+    int fd_ = -1;
+    mutable std::atomic<size_t> bytesRead_{0};
+};
+
+}  // namespace
+
+namespace {
+
+// A raw NRRD's layout and where its samples start; false for other encodings and data
+// split over files.
+bool OpenRaw(const std::string &path, NrrdLayout *out, std::string *dataFile,
+             uint64_t *payloadStart) {
+    std::unique_ptr<MappedFile> file = std::make_unique<MappedFile>(path);
+    const ByteView bytes(path, file->Data(), file->Size());
+    NrrdLayout L = ParseLayout(path, bytes);
+    if (L.encoding != "raw" || L.fileCount != 1) return false;
+    // Where the samples start, checked against the file's size as ReadNrrd checks it.
+    std::string name = path;
+    uint64_t start = 0;
+    if (L.attached) {
+        const ByteView whole = bytes.Sub(L.h.headerBytes, bytes.Size() - L.h.headerBytes, "data");
+        start = uint64_t(RawPayload(L, name, whole).Data() - file->Data());
+    } else {
+        name = L.dataFiles[0];
+        if (!FileExists(name)) throw FileError(path, "data file missing: " + name);
+        file = std::make_unique<MappedFile>(name);
+        const ByteView whole(name, file->Data(), file->Size());
+        start = uint64_t(RawPayload(L, name, whole).Data() - file->Data());
+    }
+    *out = std::move(L);
+    *dataFile = name;
+    *payloadStart = start;
+    return true;
+}
+
+}  // namespace
+
+std::shared_ptr<BrickSource> OpenNrrdBrickSource(const std::string &path,
+                                                 const ReadOptions &options, int channel,
+                                                 int frame) {
+    NrrdLayout L;
+    std::string dataFile;
+    uint64_t start = 0;
+    if (!OpenRaw(path, &L, &dataFile, &start)) return nullptr;
+    return std::make_shared<NrrdBrickSource>(L, dataFile, start, options, channel, frame);
+}
+
+bool ReadNrrdRawInfo(const std::string &path, DatasetInfo *info) {
+    NrrdLayout L;
+    std::string dataFile;
+    uint64_t start = 0;
+    if (!OpenRaw(path, &L, &dataFile, &start)) return false;
+    *info = L.info;
+    info->size = L.size;
+    info->channels = L.channels;
+    info->frames = L.frames;
+    info->type = StorageType(L.type);
+    info->bitsUsed = 0;
+    AddInfoFields(L, L.bigEndian, info);
+    info->channelInfo.resize(size_t(info->channels));
+    return true;
 }
 
 }  // namespace fluoray

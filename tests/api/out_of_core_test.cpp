@@ -165,6 +165,39 @@ TEST(OutOfCoreScene, StageImagesEqualTheInMemoryOnes) {
     }
 }
 
+TEST(OutOfCoreScene, RawNrrdRendersInBricksEqualToInMemory) {
+    TempDir dir;
+    // 48 x 40 x 20 u16 blobs (75 KiB), attached raw: a brick source (io/nrrd.h).
+    const std::string file = dir.Path("blobs.nrrd");
+    {
+        std::ofstream f(file, std::ios::binary);
+        f << "NRRD0004\ntype: uint16\ndimension: 3\nsizes: 48 40 20\nendian: little\n"
+             "encoding: raw\nspacings: 0.5 0.5 1.5\n\n";
+        for (int z = 0; z < 20; ++z)
+            for (int y = 0; y < 40; ++y)
+                for (int x = 0; x < 48; ++x) {
+                    const float dx = x - 20.0f, dy = y - 18.0f, dz = 2.0f * (z - 9.0f);
+                    const uint16_t v =
+                        uint16_t(3000.0f * std::exp(-(dx * dx + dy * dy + dz * dz) / 90.0f) +
+                                 float((x * 5 + y * 3 + z) % 50));
+                    f.write(reinterpret_cast<const char *>(&v), 2);
+                }
+    }
+    const uint64_t budget = 24 << 10;
+    DatasetProvider whole;
+    DatasetProvider bricked(ReadOptions{}, budget);
+    RenderOptions oc;
+    oc.memoryBudgetBytes = budget;
+    Scene scene = DefaultScene({file}, {bricked.Info(file)});
+    scene.width = 40, scene.height = 36;
+    scene.camera.settings.angles = {30, -20, 0};
+    const Image got = RenderScene(scene, bricked, oc);
+    ASSERT_TRUE(bricked.brickCache);
+    EXPECT_GT(bricked.brickCache->Stats().reads, 1u);
+    EXPECT_LE(bricked.brickCache->Stats().peakBytes, budget);
+    ExpectSame(got, RenderScene(scene, whole), "raw NRRD");
+}
+
 TEST(OutOfCoreScene, MovieProviderKeepsBricksAcrossFrames) {
     TempDir dir;
     const std::string file = WriteHyperstack(dir);

@@ -133,14 +133,103 @@ TEST(TiffBrickSource, HyperstackChannelsAndTimePoints) {
     EXPECT_THROW(OpenFileBrickSource(path, ReadOptions{}, 0, 3), Error);
 }
 
+namespace {
+
+// A NRRD of `header` lines (the blank line after them added) and `samples` attached.
+void WriteNrrd(const std::string &path, const std::string &header,
+               const std::vector<uint8_t> &samples) {
+    std::vector<uint8_t> bytes(header.begin(), header.end());
+    bytes.push_back('\n');  // ends the last line
+    bytes.push_back('\n');  // the blank line before the data
+    bytes.insert(bytes.end(), samples.begin(), samples.end());
+    fluoray::test::WriteFileBytes(path, bytes);
+}
+
+// n samples of `bytesPer` bytes: sample i = (i·37 + i/7) mod 2^(8·bytesPer) - wrapping
+// patterns that differ between neighbours along every axis.
+std::vector<uint8_t> Samples(size_t n, int bytesPer, bool bigEndian) {
+    std::vector<uint8_t> b;
+    for (size_t i = 0; i < n; ++i) {
+        const uint64_t v = i * 37 + i / 7 + (bytesPer > 1 ? i * 2011 : 0);
+        for (int k = 0; k < bytesPer; ++k)
+            b.push_back(uint8_t(v >> (8 * (bigEndian ? bytesPer - 1 - k : k))));
+    }
+    return b;
+}
+
+}  // namespace
+
+TEST(NrrdBrickSource, EqualsTheWholeReadForEachLayout) {
+    TempDir dir;
+    const size_t n = 19 * 13 * 9;
+    // u16 little and big endian, attached.
+    WriteNrrd(dir.Path("le.nrrd"),
+              "NRRD0004\ntype: uint16\ndimension: 3\nsizes: 19 13 9\nendian: little\n"
+              "encoding: raw\nspacings: 0.5 0.25 2",
+              Samples(n, 2, false));
+    WriteNrrd(dir.Path("be.nrrd"),
+              "NRRD0004\ntype: uint16\ndimension: 3\nsizes: 19 13 9\nendian: big\nencoding: raw",
+              Samples(n, 2, true));
+    // int16 (stored offset to u16) and float (f32 range measured).
+    WriteNrrd(dir.Path("i16.nrrd"),
+              "NRRD0004\ntype: short\ndimension: 3\nsizes: 19 13 9\nendian: little\n"
+              "encoding: raw",
+              Samples(n, 2, false));
+    WriteNrrd(dir.Path("f64.nrrd"),
+              "NRRD0004\ntype: double\ndimension: 3\nsizes: 19 13 9\nendian: little\n"
+              "encoding: raw",
+              Samples(n, 8, false));
+    for (const char *f : {"le.nrrd", "be.nrrd", "i16.nrrd", "f64.nrrd"}) {
+        SCOPED_TRACE(f);
+        ExpectBricksEqualWholeRead(dir.Path(f));
+    }
+    // Detached, with line and byte skips: the data after two lines and 5 bytes.
+    {
+        std::vector<uint8_t> data = {'a', '\n', 'b', '\n', 'J', 'U', 'N', 'K', '!'};
+        const std::vector<uint8_t> s = Samples(n, 1, false);
+        data.insert(data.end(), s.begin(), s.end());
+        fluoray::test::WriteFileBytes(dir.Path("d.raw"), data);
+        const std::string h =
+            "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 19 13 9\nencoding: raw\n"
+            "line skip: 2\nbyte skip: 5\ndata file: d.raw\n";
+        fluoray::test::WriteFileBytes(dir.Path("d.nhdr"), std::vector<uint8_t>(h.begin(), h.end()));
+        SCOPED_TRACE("d.nhdr");
+        ExpectBricksEqualWholeRead(dir.Path("d.nhdr"));
+    }
+    // Interleaved channels (a leading vector axis: x strides over both) and time points.
+    WriteNrrd(dir.Path("c.nrrd"),
+              "NRRD0004\ntype: uchar\ndimension: 4\nsizes: 2 19 13 9\n"
+              "kinds: vector domain domain domain\nencoding: raw",
+              Samples(2 * n, 1, false));
+    WriteNrrd(dir.Path("t.nrrd"),
+              "NRRD0004\ntype: uint16\ndimension: 4\nsizes: 19 13 9 3\n"
+              "kinds: domain domain domain time\nendian: little\nencoding: raw",
+              Samples(3 * n, 2, false));
+    for (int c = 0; c < 2; ++c) ExpectBricksEqualWholeRead(dir.Path("c.nrrd"), c, 0);
+    for (int t = 0; t < 3; ++t) ExpectBricksEqualWholeRead(dir.Path("t.nrrd"), 0, t);
+    EXPECT_THROW(OpenFileBrickSource(dir.Path("c.nrrd"), ReadOptions{}, 2, 0), Error);
+    EXPECT_THROW(OpenFileBrickSource(dir.Path("t.nrrd"), ReadOptions{}, 0, 3), Error);
+    // A truncated file is refused at open, naming it.
+    WriteNrrd(dir.Path("short.nrrd"),
+              "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 19 13 9\nencoding: raw",
+              Samples(n - 1, 1, false));
+    try {
+        OpenFileBrickSource(dir.Path("short.nrrd"), ReadOptions{});
+        ADD_FAILURE() << "a truncated NRRD opened";
+    } catch (const Error &e) {
+        EXPECT_NE(std::string(e.what()).find("short.nrrd"), std::string::npos) << e.what();
+    }
+}
+
 TEST(BrickFile, OtherFormatsFallBackToTheWholeRead) {
     TempDir dir;
     const std::string path = dir.Path("v.nrrd");
     {
-        std::string header = "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 4 3 2\nencoding: raw\n\n";
-        std::vector<uint8_t> bytes(header.begin(), header.end());
-        for (int i = 0; i < 24; ++i) bytes.push_back(uint8_t(i * 10));
-        fluoray::test::WriteFileBytes(path, bytes);
+        // ASCII NRRD: no brick reader (only raw NRRD has one).
+        std::string header =
+            "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 4 3 2\nencoding: ascii\n\n";
+        for (int i = 0; i < 24; ++i) header += std::to_string(i * 10) + " ";
+        fluoray::test::WriteFileBytes(path, std::vector<uint8_t>(header.begin(), header.end()));
     }
     EXPECT_FALSE(OpenFileBrickSource(path, ReadOptions{}));
     std::shared_ptr<BrickSource> src = OpenBrickSource(path, ReadOptions{});

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -77,6 +78,27 @@ TEST(LazyDataset, HyperstackFramesEqualReadDataset) {
     // And it is the phantom that was written.
     auto lazy = LazyDataset::Open(path);
     EXPECT_TRUE(lazy->ReadFrame(3)[1].bytes == frames[3].volumes[1].bytes);
+}
+
+TEST(LazyDataset, RawNrrdFramesEqualReadDataset) {
+    TempFolder dir;
+    // Two interleaved channels (a leading vector axis), then three time points; u16.
+    const char *files[][2] = {
+        {"c.nrrd", "sizes: 2 11 7 5\nkinds: vector domain domain domain\nspacings: nan 0.5 0.5 2"},
+        {"t.nrrd", "sizes: 11 7 5 3\nkinds: domain domain domain time\nspacings: 0.5 0.5 2 1"}};
+    for (const auto &[name, axes] : files) {
+        const std::string path = dir / name;
+        {
+            std::ofstream f(path, std::ios::binary);
+            f << "NRRD0004\ntype: uint16\ndimension: 4\n"
+              << axes << "\nendian: little\nencoding: raw\n\n";
+            for (uint32_t i = 0; i < 11 * 7 * 5 * 3; ++i) {
+                const uint16_t v = uint16_t(i * 97 % 4001);
+                f.write(reinterpret_cast<const char *>(&v), 2);
+            }
+        }
+        ExpectSameAsReadDataset(path, "nrrd-frames");
+    }
 }
 
 TEST(LazyDataset, OpenReadsOnlyTheFirstFile) {
