@@ -66,6 +66,23 @@ void DatasetProvider::BeginFrame(const Scene &scene) {
     for (const auto &[address, level] : FrameLevels(scene, *this, -1)) frameLevel_[address] = level;
 }
 
+std::shared_ptr<const BrickSource> DatasetProvider::Bricks(const VolumeRef &ref, int frame) {
+    if (budget_ == 0) return nullptr;
+    const std::string address = DatasetAddress(ref);
+    if (options_.level >= 0 || datasets_.count(address) || !IsMultiscale(address))
+        return bricks_.Get(ref, frame);
+    auto fl = frameLevel_.find(address);
+    const int level = fl == frameLevel_.end() ? 0 : fl->second;
+    VolumeRef r = ref;
+    if (level > 0) {
+        // The spacing Get gives the level: level 0's extent over the level's size.
+        DatasetInfo base = Info(address);
+        if (ref.spacing != glm::dvec3(0.0)) base.spacing = ref.spacing;
+        r.spacing = LevelSpacing(base, level);
+    }
+    return bricks_.Get(r, frame, level);
+}
+
 int DatasetProvider::LevelOf(const std::string &address) const {
     auto it = levelData_.find(address);
     return it == levelData_.end() ? -1 : it->second.first;

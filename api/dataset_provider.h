@@ -36,9 +36,8 @@ class DatasetProvider : public VolumeProvider {
     // The level a multiresolution file (or dataset address) was last read at (-1: none
     // yet, or not one).
     int LevelOf(const std::string &file) const;
-    std::shared_ptr<const BrickSource> Bricks(const VolumeRef &ref, int frame) override {
-        return bricks_.Get(ref, frame);
-    }
+    // A multiresolution file's at the frame's level (BeginFrame), under level 0's extent.
+    std::shared_ptr<const BrickSource> Bricks(const VolumeRef &ref, int frame) override;
 
   private:
     // Every map is keyed by dataset address (a file, or a file and its series), so that a

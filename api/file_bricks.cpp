@@ -32,15 +32,16 @@ class RespacedSource final : public BrickSource {
 
 }  // namespace
 
-std::shared_ptr<const BrickSource> FileBricks::Get(const VolumeRef &ref, int frame) {
+std::shared_ptr<const BrickSource> FileBricks::Get(const VolumeRef &ref, int frame, int level) {
     const int t = ref.frame >= 0 ? ref.frame : frame;
     if (minBytes_ == 0) return nullptr;
-    // Keyed by dataset address: a channel's own series is another volume of the file.
+    // Keyed by dataset address (a channel's own series is another volume of the file) and
+    // level.
     const std::string address = DatasetAddress(ref);
-    const auto key = std::make_tuple(address, ref.channel, t);
+    const auto key = std::make_tuple(address, ref.channel, t, level);
     auto it = open_.find(key);
     if (it != open_.end()) return it->second;
-    auto known = readable_.find(address);
+    auto known = readable_.find({address, level});
     if (known != readable_.end() && !known->second) return nullptr;
     // A file named like a member of a series stands for the series (io/series.h): its
     // time points are other files, read whole.
@@ -48,11 +49,12 @@ std::shared_ptr<const BrickSource> FileBricks::Get(const VolumeRef &ref, int fra
     if (!(options_.series && !FindSeries(ref.file).empty())) {
         ReadOptions options = options_;
         const std::string path = ResolveDatasetAddress(address, &options);
+        if (level >= 0) options.level = level;
         src = OpenFileBrickSource(path, options, ref.channel, t);
     }
-    // Every channel and time point of a file has one size: decided once per file.
+    // Every channel and time point of an address (at a level) has one size: decided once.
     if (src && src->Header().Bytes() <= minBytes_) src = nullptr;
-    readable_[address] = src != nullptr;
+    readable_[{address, level}] = src != nullptr;
     if (!src) return nullptr;
     if (ref.spacing != glm::dvec3(0.0) && ref.spacing != src->Header().spacing)
         src = std::make_shared<RespacedSource>(src, ref.spacing);

@@ -25,17 +25,19 @@ class FileBricks {
     FileBricks(const ReadOptions &options, uint64_t minBytes)
         : options_(options), minBytes_(minBytes) {}
     // Null when the volume fits in minBytes, the file has no brick reader, or it stands
-    // for a series of files. Throws fluoray::Error naming the file for a channel or time
-    // point it does not have.
-    std::shared_ptr<const BrickSource> Get(const VolumeRef &ref, int t);
+    // for a series of files. `level` ≥ 0: that level of a multiresolution file (else the
+    // options' level). Throws fluoray::Error naming the file for a channel or time point
+    // it does not have.
+    std::shared_ptr<const BrickSource> Get(const VolumeRef &ref, int t, int level = -1);
 
   private:
-    using Key = std::tuple<std::string, int, int>;
+    using Key = std::tuple<std::string, int, int, int>;  // address, channel, t, level
     ReadOptions options_;
     uint64_t minBytes_;
     std::map<Key, std::shared_ptr<const BrickSource>> open_;
-    std::vector<Key> order_;                // open_'s keys, oldest first
-    std::map<std::string, bool> readable_;  // by address: bricked (a reader, over minBytes)
+    std::vector<Key> order_;  // open_'s keys, oldest first
+    // By address and level: bricked (a reader, over minBytes).
+    std::map<std::pair<std::string, int>, bool> readable_;
 };
 
 }  // namespace fluoray

@@ -50,8 +50,36 @@ LazyProvider::Open_ LazyProvider::OpenLevel(const std::string &address, int leve
     // A file the out-of-core path reads brick by brick is not read ahead whole.
     o.cache = std::make_unique<FrameCache>(
         ds->Frames(), [ds](int t) { return ds->ReadFrame(t); }, share, ds->FrameBytes(),
-        readAhead_ && !Bricked(address));
+        readAhead_ && !Bricked(address, o.level));
     return o;
+}
+
+bool LazyProvider::Bricked(const std::string &address, int level) {
+    if (level < 0) {
+        auto open = open_.find(address);
+        if (open != open_.end()) level = open->second.level;
+    }
+    VolumeRef ref;
+    SplitDatasetAddress(address, &ref.file, &ref.series);
+    return bricks_.Get(ref, 0, level) != nullptr;
+}
+
+std::shared_ptr<const BrickSource> LazyProvider::Bricks(const VolumeRef &ref, int frame) {
+    const std::string address = DatasetAddress(ref);
+    auto open = open_.find(address);
+    if (open == open_.end() || open->second.level < 0) return bricks_.Get(ref, frame);
+    // A multiresolution file: the frame's level (else the one open), spanning level 0's
+    // extent as Get gives it.
+    auto fl = frameLevel_.find(address);
+    const int level =
+        fl != frameLevel_.end() && options_.level < 0 ? fl->second : open->second.level;
+    VolumeRef r = ref;
+    if (level > 0) {
+        DatasetInfo base = open->second.levelZero;
+        if (ref.spacing != glm::dvec3(0.0)) base.spacing = ref.spacing;
+        r.spacing = LevelSpacing(base, level);
+    }
+    return bricks_.Get(r, frame, level);
 }
 
 void LazyProvider::BeginFrame(const Scene &scene) {

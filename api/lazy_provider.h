@@ -55,16 +55,12 @@ class LazyProvider : public VolumeProvider {
     const Mesh &GetMesh(const std::string &file) override;
     // Opens the file (headers only) if the movie has not yet.
     DatasetInfo Info(const std::string &file) override;
-    std::shared_ptr<const BrickSource> Bricks(const VolumeRef &ref, int frame) override {
-        return bricks_.Get(ref, frame);
-    }
-    // Whether the renderer reads `file` brick by brick (over the memory budget, with a
-    // brick reader): its frames are then never read whole (no read-ahead, no range fix).
-    bool Bricked(const std::string &address) {
-        VolumeRef ref;
-        SplitDatasetAddress(address, &ref.file, &ref.series);
-        return bricks_.Get(ref, 0) != nullptr;
-    }
+    // A multiresolution file's at the frame's level, under level 0's extent.
+    std::shared_ptr<const BrickSource> Bricks(const VolumeRef &ref, int frame) override;
+    // Whether the renderer reads a file (dataset address) brick by brick (over the memory
+    // budget, with a brick reader): its frames are then never read whole (no read-ahead, no range
+    // fix). `level` ≥ 0: at that level of a multiresolution file (else at the level it is open).
+    bool Bricked(const std::string &address, int level = -1);
     // Lets go of the frames handed out since the last call (call between movie frames).
     void ReleaseFrames() {
         pins_.clear();

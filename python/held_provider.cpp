@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "api/level_of_detail.h"
 #include "api/volume_ref.h"
 #include "core/error.h"
 #include "io/format.h"
@@ -10,6 +11,7 @@ namespace fluoray::python {
 
 void HeldProvider::AddDataset(const std::string &name, std::shared_ptr<const Dataset> dataset) {
     datasets_[name] = std::move(dataset);
+    levelData_.erase(name);
     // Adjusted borrows of a replaced dataset would show the old voxels.
     for (auto it = adjusted_.begin(); it != adjusted_.end();)
         it = std::get<0>(it->first) == name ? adjusted_.erase(it) : std::next(it);
@@ -25,14 +27,72 @@ std::shared_ptr<const Dataset> HeldProvider::FindDataset(const std::string &name
     return it == datasets_.end() ? nullptr : it->second;
 }
 
+namespace {
+
+// A dataset read from a multiresolution file (fluoray.open, LoadFile): its other levels
+// can be read from info.path.
+bool IsMultiscaleFile(const Dataset &d) {
+    return d.info.levels.size() > 1 && !d.info.path.empty();
+}
+
+}  // namespace
+
+void HeldProvider::BeginFrame(const Scene &scene) {
+    frameLevel_.clear();
+    // Only held files have levels (and FrameLevels reads every channel's header): a name
+    // not held is left for Get to refuse.
+    bool anyFile = false;
+    for (const Group &g : scene.layers)
+        for (const Channel &c : g.channels) {
+            if (!g.visible || !c.visible) continue;
+            auto it = datasets_.find(DatasetAddress(c.source));
+            if (it == datasets_.end()) return;
+            anyFile = anyFile || IsMultiscaleFile(*it->second);
+        }
+    if (!anyFile) return;
+    for (const auto &[address, level] : FrameLevels(scene, *this, -1)) frameLevel_[address] = level;
+}
+
+int HeldProvider::LevelOf(const std::string &address) const {
+    auto it = frameLevel_.find(address);
+    return it == frameLevel_.end() ? 0 : it->second;
+}
+
 const Volume &HeldProvider::Get(const VolumeRef &ref, int frame) {
     CheckSeries(ref);
-    auto it = datasets_.find(DatasetAddress(ref));
+    const std::string address = DatasetAddress(ref);
+    auto it = datasets_.find(address);
     if (it == datasets_.end())
         throw Error(ref.file +
                     ": no such dataset in the scene, nor such a file (add data with "
                     "Scene.add_data)");
-    const Dataset &d = *it->second;
+    // The frame's level of a multiresolution file: read once, kept while frames show it.
+    const int level = LevelOf(address);
+    std::shared_ptr<const Dataset> held = it->second;
+    glm::dvec3 levelSpacing(0.0);
+    if (level > 0) {
+        auto ld = levelData_.find(address);
+        if (ld == levelData_.end() || ld->second.first != level) {
+            // Views of the level shown before hold its voxels: let them go first.
+            for (auto a = adjusted_.begin(); a != adjusted_.end();)
+                a = std::get<0>(a->first) == address && std::get<7>(a->first) > 0
+                        ? adjusted_.erase(a)
+                        : std::next(a);
+            if (ld != levelData_.end()) levelData_.erase(ld);
+            ReadOptions o;
+            o.level = level;
+            ld = levelData_
+                     .emplace(address, std::make_pair(level, std::make_shared<const Dataset>(
+                                                                 ReadDataset(held->info.path, o))))
+                     .first;
+        }
+        // Every level spans level 0's extent (api/level_of_detail.h).
+        DatasetInfo base = held->info;
+        if (ref.spacing != glm::dvec3(0.0)) base.spacing = ref.spacing;
+        levelSpacing = LevelSpacing(base, level);
+        held = ld->second.second;
+    }
+    const Dataset &d = *held;
     const int t = ref.frame >= 0 ? ref.frame : frame;
     if (ref.channel < 0 || ref.channel >= d.info.channels)
         throw Error(ref.file + ": channel " + std::to_string(ref.channel) + " is outside 0 to " +
@@ -42,7 +102,9 @@ const Volume &HeldProvider::Get(const VolumeRef &ref, int frame) {
                     std::to_string(d.info.frames - 1));
     const Volume &v = d.At(ref.channel, t);
     // What the scene and a movie change: the spacing, and the value range.
-    const glm::dvec3 spacing = ref.spacing == glm::dvec3(0.0) ? v.spacing : ref.spacing;
+    const glm::dvec3 spacing = level > 0                        ? levelSpacing
+                               : ref.spacing == glm::dvec3(0.0) ? v.spacing
+                                                                : ref.spacing;
     float headerMax = v.headerMax, rangeMin = v.rangeMin, rangeMax = v.rangeMax;
     const bool fixed = rangeFrame >= 0 && rangeFrame < d.info.frames;
     if (fixed) {
@@ -53,8 +115,8 @@ const Volume &HeldProvider::Get(const VolumeRef &ref, int frame) {
     if (spacing == v.spacing && headerMax == v.headerMax && rangeMin == v.rangeMin &&
         rangeMax == v.rangeMax)
         return v;
-    auto key = std::make_tuple(DatasetAddress(ref), ref.channel, t, spacing.x, spacing.y, spacing.z,
-                               fixed ? rangeFrame : -1);
+    auto key = std::make_tuple(address, ref.channel, t, spacing.x, spacing.y, spacing.z,
+                               fixed ? rangeFrame : -1, level);
     auto found = adjusted_.find(key);
     if (found != adjusted_.end()) return found->second;
     Volume a;
@@ -63,8 +125,7 @@ const Volume &HeldProvider::Get(const VolumeRef &ref, int frame) {
     a.headerMax = headerMax, a.headerMaxHolds = v.headerMaxHolds;
     a.rangeMin = rangeMin, a.rangeMax = rangeMax;
     // The same voxels, borrowed: the held dataset outlives the map.
-    a.bytes =
-        VoxelBuffer::Borrow(const_cast<std::byte *>(v.bytes.data()), v.bytes.size(), it->second);
+    a.bytes = VoxelBuffer::Borrow(const_cast<std::byte *>(v.bytes.data()), v.bytes.size(), held);
     return adjusted_.emplace(key, std::move(a)).first->second;
 }
 

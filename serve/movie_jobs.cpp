@@ -136,7 +136,7 @@ void MovieJobs::Run(std::shared_ptr<Job> job, std::vector<Scene> plan, double fp
             const Scene &s = plan[i];
             std::future<bool> done = queue_.Submit("job-" + job->id, [image, &s, cache] {
                 VolumeCache::Pins pins(*cache);
-                *image = RenderScene(s, pins);
+                *image = RenderScene(s, pins, pins.Options());
             });
             if (!done.get()) break;  // cancelled
             video.Write(*image);

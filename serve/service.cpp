@@ -488,7 +488,8 @@ Response Service::CreateSession(const Request &req) {
             throw ApiError(400, "the percent must be 0 to 50", "auto_contrast");
         if (!a.is_boolean() || a.get<bool>()) {
             VolumeCache::Pins pins(cache_);
-            AutoContrast(s->scene, pins, percent);
+            pins.BeginFrame(s->scene);  // the levels the view shows
+            AutoContrast(s->scene, pins, percent, pins.Options().memoryBudgetBytes);
         }
     }
     s->clientScene = SceneToClient(s->scene, roots_);
@@ -629,7 +630,7 @@ Response Service::Frame(const Request &req, Session &s) {
         [result, scene, cache] {
             VolumeCache::Pins pins(*cache);
             auto start = std::chrono::steady_clock::now();
-            result->image = RenderScene(scene, pins);
+            result->image = RenderScene(scene, pins, pins.Options());
             result->ms =
                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
                     .count();
@@ -704,7 +705,7 @@ Response Service::Still(const Request &req, Session &s) {
     VolumeCache *cache = &cache_;
     std::future<bool> done = queue_.Submit(s.id, [image, scene, cache] {
         VolumeCache::Pins pins(*cache);
-        *image = RenderScene(scene, pins);
+        *image = RenderScene(scene, pins, pins.Options());
     });
     if (done.wait_for(std::chrono::duration<double>(options_.frameTimeoutSeconds)) !=
         std::future_status::ready)
@@ -747,6 +748,7 @@ Response Service::Histogram(const Request &req, Session &s) {
     }
     const Channel &c = *channels[ci].channel;
     VolumeCache::Pins pins(cache_);
+    pins.BeginFrame(scene);  // the level the view shows
     const Volume &v = pins.Get(c.source, c.source.frame >= 0 ? c.source.frame : scene.frame);
     std::vector<uint64_t> full = ScaledValueHistogram(v);
     std::vector<uint64_t> coarse(size_t(bins), 0);
@@ -792,6 +794,7 @@ Response Service::AutoContrastRoute(const Request &req, Session &s) {
                 "channel");
     }
     VolumeCache::Pins pins(cache_);
+    pins.BeginFrame(scene);  // the levels the view shows
     for (size_t i = 0; i < channels.size(); ++i) {
         if (only >= 0 && int(i) != only) continue;
         Channel &c = *channels[i].channel;

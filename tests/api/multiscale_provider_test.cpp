@@ -12,6 +12,7 @@
 #include "api/level_of_detail.h"
 #include "api/open_scene.h"
 #include "io/zarr_writer.h"
+#include "render/brick_cache.h"
 
 namespace fluoray {
 namespace {
@@ -98,6 +99,40 @@ TEST(MultiscaleProvider, ChosenLevelRendersAsThatLevelAlone) {
     DatasetProvider z(zero);
     const Image c = RenderScene(SceneOf(z, img, 16, 1.0), z);
     EXPECT_NE(0, std::memcmp(a.rgba.data(), c.rgba.data(), a.rgba.size() * sizeof(float)));
+}
+
+TEST(MultiscaleProvider, OutOfCoreMarchesTheFramesLevelInBricks) {
+    TempDir dir;
+    const std::string img = WritePyramid(dir);
+    const uint64_t budget = 4 << 10;  // level 0 holds 32 KiB, level 1 8 KiB, level 2 2 KiB
+    DatasetProvider whole;
+    DatasetProvider bricked(ReadOptions{}, budget);
+    LazyProvider movie(uint64_t(64) << 20, false, ReadOptions{}, budget);
+    movie.Open({img});
+    RenderOptions oc;
+    oc.memoryBudgetBytes = budget;
+    uint64_t reads = 0, movieReads = 0;
+    const std::pair<int, int> cases[] = {{64, 0}, {32, 1}, {16, 2}};
+    for (const auto &[pixels, level] : cases) {
+        const Scene s = SceneOf(whole, img, pixels, 1.0);
+        const Image want = RenderScene(s, whole);
+        ASSERT_EQ(whole.LevelOf(img), level);
+        for (VolumeProvider *p :
+             {static_cast<VolumeProvider *>(&bricked), static_cast<VolumeProvider *>(&movie)}) {
+            const Image got = RenderScene(s, *p, oc);
+            ASSERT_EQ(got.rgba.size(), want.rgba.size());
+            EXPECT_EQ(
+                0, std::memcmp(got.rgba.data(), want.rgba.data(), want.rgba.size() * sizeof(float)))
+                << pixels << " pixels";
+        }
+        movie.ReleaseFrames();
+        // Levels 0 and 1 exceed the budget: bricks; level 2 fits: read whole.
+        const uint64_t now = bricked.brickCache->Stats().reads;
+        const uint64_t movieNow = movie.brickCache->Stats().reads;
+        EXPECT_EQ(now > reads, level < 2) << pixels << " pixels";
+        EXPECT_EQ(movieNow > movieReads, level < 2) << pixels << " pixels";
+        reads = now, movieReads = movieNow;
+    }
 }
 
 TEST(MultiscaleProvider, MovieFramesSwitchLevels) {

@@ -27,8 +27,8 @@ def test_every_shared_file_opens_as_the_cli_reads_it(cli, data_dir, tmp_path):
         try:
             want = json.loads(cli("info", "--json", path))
             # A multiresolution file: the module's arrays are level 0, while the CLI
-            # describes the coarsest level and renders the level the view picks unless
-            # asked for another.
+            # describes the coarsest level unless asked for another; both render the
+            # level the view picks.
             level = ["--level", "0"] if "levels" in want else []
             if level:
                 want = json.loads(cli("info", "--json", *level, path))
@@ -49,7 +49,7 @@ def test_every_shared_file_opens_as_the_cli_reads_it(cli, data_dir, tmp_path):
             lo, hi = min(float(x.min()) for x in vals), max(float(x.max()) for x in vals)
             assert [lo, hi] == pytest.approx(want["range"][c], rel=1e-6), name
         out = tmp_path / "cli.tif"
-        cli("render", path, "-o", out, "--size", "40x32", *level)
+        cli("render", path, "-o", out, "--size", "40x32")
         got = fluoray.render(fluoray.Scene.from_data(ds), size=(40, 32))
         assert same_bits(got, tifffile.imread(out)), name
         opened += 1

@@ -1,6 +1,7 @@
 # fluoray.render against `fluoray render` of the same voxels written to a TIFF by
 # tifffile: the same image, bit for bit. Then the convenience keywords, errors, and the
-# GIL released while rendering.
+# GIL released while rendering; a multiresolution file rendered at the view's level.
+import json
 import threading
 import time
 
@@ -120,3 +121,43 @@ def test_render_releases_the_gil():
     assert inside > 1000, inside
     for i in (0, 1):
         assert same_bits(images[i], fluoray.render(scenes[i], size=(128, 128)))
+
+
+def write_pyramid(path):
+    """A 3-level OME-Zarr (NGFF 0.4, Zarr v2, raw chunks): 64 x 64 x 8 u8 voxels of 1 um,
+    halved in x and y per level, each level's values offset by 60 so the level shows."""
+    levels = []
+    for level in range(3):
+        n = 64 >> level
+        z, y, x = np.meshgrid(np.arange(8), np.arange(n), np.arange(n), indexing="ij")
+        a = ((z * 20 + y * 3 + x * 2 + 60 * level) % 256).astype(np.uint8)
+        d = path / str(level)
+        d.mkdir(parents=True)
+        (d / ".zarray").write_text(json.dumps({
+            "zarr_format": 2, "shape": list(a.shape), "chunks": list(a.shape), "dtype": "|u1",
+            "compressor": None, "fill_value": 0, "order": "C", "filters": None}))
+        (d / "0.0.0").write_bytes(a.tobytes())
+        levels.append({"path": str(level), "coordinateTransformations": [
+            {"type": "scale", "scale": [1.0, float(1 << level), float(1 << level)]}]})
+    (path / ".zgroup").write_text('{"zarr_format": 2}')
+    axes = [{"name": n, "type": "space", "unit": "micrometer"} for n in "zyx"]
+    (path / ".zattrs").write_text(json.dumps(
+        {"multiscales": [{"version": "0.4", "axes": axes, "datasets": levels}]}))
+
+
+def test_multiresolution_file_renders_the_level_of_the_view_as_the_cli(cli, tmp_path):
+    path = tmp_path / "pyr.zarr"
+    write_pyramid(path)
+    ds = fluoray.open(path)
+    assert ds.volume(0).shape == (8, 64, 64)  # the arrays stay level 0
+    scene = fluoray.Scene.from_data(ds)
+    # 64 um over 16, 32, 64 pixels: levels 2, 1, 0 by the rule, as `fluoray render` reads.
+    images = []
+    for px in (16, 32, 64):
+        got = fluoray.render(scene, size=(px, px))
+        assert same_bits(got, cli_render(cli, tmp_path, path, "--size", f"{px}x{px}")), px
+        images.append(got)
+    # The coarse view is not level 0's (the levels' values differ).
+    assert not same_bits(images[0], cli_render(cli, tmp_path, path, "--size", "16x16",
+                                               "--level", "0"))
+    assert same_bits(fluoray.render(scene, size=(16, 16)), images[0])
