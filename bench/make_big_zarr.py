@@ -8,8 +8,8 @@ Level 0 is SIZE u8 voxels of 1 um (4096 x 4096 x 1024 = 16 GiB by default); each
 level halves x, y and z. The voxels are an analytic, separable pattern (products of
 squared sines: bright blobs on a lattice), evaluated at each level's voxel centres, so
 that any level can be checked against the formula and no level needs the one above it
-in memory. Chunks are CHUNK^3, zlib level 1 by default ('/' separator). Written slab by
-slab (CHUNK planes of one level at a time, about 1 GiB for the default size).
+in memory. Chunks are CHUNK^3, zlib level 1 by default ('/' separator). Written one row of
+chunks at a time (CHUNK x CHUNK x width voxels of one level).
 Write it outside the repository (under /work/bigdata/).
 """
 import argparse
@@ -58,11 +58,14 @@ def main():
         pz = axis_profile(lz, s, 53.0).astype(np.float32)
         for z0 in range(0, lz, c):
             z1 = min(lz, z0 + c)
-            slab = (255.0 * pz[z0:z1, None, None] * py[None, :, None] * px[None, None, :]).astype(np.uint8)
             for y0 in range(0, ly, c):
+                # One row of chunks at a time: CHUNK^2 x width voxels (64 MiB of floats for
+                # the default size) rather than a whole slab.
+                row = (255.0 * pz[z0:z1, None, None] * py[None, y0:y0 + c, None] *
+                       px[None, None, :]).astype(np.uint8)
                 for x0 in range(0, lx, c):
                     chunk = np.zeros((c, c, c), np.uint8)
-                    part = slab[:, y0:y0 + c, x0:x0 + c]
+                    part = row[:, :, x0:x0 + c]
                     chunk[:part.shape[0], :part.shape[1], :part.shape[2]] = part
                     raw = chunk.tobytes()
                     p = os.path.join(d, str(z0 // c), str(y0 // c))

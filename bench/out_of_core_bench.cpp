@@ -1,9 +1,12 @@
 // Out-of-core frames (docs/out_of_core.md): a turntable of any data file rendered brick by
 // brick under a memory budget, through the one frame path (DatasetProvider, RenderScene).
-// Per frame: wall time, bytes of bricks read, bricks read and found in the cache; then
-// the peak RSS of the process, image size, volume size, brick shape and threads.
+// Per frame: wall time, bytes of bricks read (voxels), bytes the process read from files
+// (rchar of /proc/self/io: compressed chunks, headers), bricks read and found in the
+// cache, the level read; then the peak RSS of the process, image size, volume size and
+// threads. A multiresolution file is read at the level the level-of-detail rule picks for
+// the view unless --level forces one.
 //
-//   out_of_core_bench FILE [--memory-mb N] [--size W] [--frames K] [--threads T]
+//   out_of_core_bench FILE [--memory-mb N] [--size W] [--frames K] [--threads T] [--level L]
 //   out_of_core_bench --generate 1024x1024x512 [...]   (a u16 TIFF stack in $TMPDIR)
 //
 // Without FILE it generates (and keeps) the stack it is given the size of, 512x512x256
@@ -18,6 +21,8 @@
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include <fstream>
 
 #include "api/dataset_provider.h"
 #include "api/default_scene.h"
@@ -58,13 +63,23 @@ bool WriteStack(const std::string &path, glm::ivec3 n) {
     return true;
 }
 
+// Bytes this process has read from files so far (rchar of /proc/self/io), 0 if unknown.
+uint64_t BytesReadFromFiles() {
+    std::ifstream io("/proc/self/io");
+    std::string key;
+    uint64_t value = 0;
+    while (io >> key >> value)
+        if (key == "rchar:") return value;
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
     std::string file;
     glm::ivec3 gen(512, 512, 256);
     double memoryMb = 32;
-    int side = 512, frames = 8, threads = 0;
+    int side = 512, frames = 8, threads = 0, level = -1;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         auto next = [&]() -> const char * { return i + 1 < argc ? argv[++i] : ""; };
@@ -76,6 +91,8 @@ int main(int argc, char **argv) {
             frames = std::max(1, std::atoi(next()));
         else if (a == "--threads")
             threads = std::atoi(next());
+        else if (a == "--level")
+            level = std::atoi(next());
         else if (a == "--generate") {
             if (std::sscanf(next(), "%dx%dx%d", &gen.x, &gen.y, &gen.z) != 3) {
                 std::fprintf(stderr, "--generate WxHxD\n");
@@ -101,7 +118,9 @@ int main(int argc, char **argv) {
     RenderOptions options;
     options.memoryBudgetBytes = uint64_t(memoryMb * 1048576.0);
     try {
-        DatasetProvider provider(ReadOptions{}, options.memoryBudgetBytes);
+        ReadOptions read;
+        read.level = level;
+        DatasetProvider provider(read, options.memoryBudgetBytes);
         const DatasetInfo info = provider.Info(file);
         Scene scene = DefaultScene({file}, {info});
         scene.width = scene.height = side;
@@ -112,11 +131,13 @@ int main(int argc, char **argv) {
             info.channels,
             double(info.size.x) * info.size.y * info.size.z * VoxelBytes(info.type) / 1048576.0,
             memoryMb, side, side, ThreadCount());
-        std::printf("frame  azimuth  ms      MiB read  bricks read  cache hits\n");
+        std::printf(
+            "frame  azimuth  ms       MiB bricks  MiB files  bricks read  cache hits  level\n");
         BrickCacheStats last;
         for (int f = 0; f < frames; ++f) {
             scene.camera.settings.angles.azimuth = 360.0 * f / frames;
             scene.camera.settings.angles.elevation = 20.0;
+            const uint64_t files0 = BytesReadFromFiles();
             const auto t0 = std::chrono::steady_clock::now();
             RenderScene(scene, provider, options);
             const double ms =
@@ -124,11 +145,14 @@ int main(int argc, char **argv) {
                     .count();
             const BrickCacheStats st =
                 provider.brickCache ? provider.brickCache->Stats() : BrickCacheStats{};
-            std::printf("%5d  %7.1f  %6.0f  %8.1f  %11llu  %10llu\n", f,
+            const int shown = level >= 0 ? level : provider.LevelOf(file);
+            std::printf("%5d  %7.1f  %7.0f  %10.1f  %9.1f  %11llu  %10llu  %s\n", f,
                         scene.camera.settings.angles.azimuth, ms,
                         (st.bytesRead - last.bytesRead) / 1048576.0,
+                        (BytesReadFromFiles() - files0) / 1048576.0,
                         (unsigned long long)(st.reads - last.reads),
-                        (unsigned long long)(st.hits - last.hits));
+                        (unsigned long long)(st.hits - last.hits),
+                        shown >= 0 ? std::to_string(shown).c_str() : "-");
             last = st;
         }
         struct rusage ru {};
