@@ -92,7 +92,8 @@ TEST(DefaultScene, FileStatedColoursUnlessSpecIsAsked) {
     info.channelInfo.resize(3);
     info.channelInfo[0].color = {0, 1, 1}, info.channelInfo[0].hasColor = true;  // cyan
     info.channelInfo[2].color = {0, 0, 0}, info.channelInfo[2].hasColor = true;  // black
-    const auto &file = DefaultScene({"c.czi"}, {info}).layers[0].channels;
+    const Scene fileScene = DefaultScene({"c.czi"}, {info});
+    const auto &file = fileScene.layers[0].channels;
     ASSERT_EQ(file.size(), 3u);
     EXPECT_EQ(file[0].tf.color, glm::vec3(0, 1, 1));
     EXPECT_EQ(file[1].tf.color, glm::vec3(0, 1, 0));  // none stated: the spec's second
