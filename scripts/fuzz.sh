@@ -111,7 +111,7 @@ for t in "${TARGETS[@]}"; do
       -malloc_limit_mb=1024 -timeout="$TIMEOUT" -artifact_prefix="$findings/" -print_final_stats=1 \
       > "build-fuzz/$t.log" 2>&1 || rc=$?; } 2> "build-fuzz/$t.time"
   cpu=$(awk '{printf "%.0f", $1 + $2}' "build-fuzz/$t.time" 2>/dev/null || echo "?")
-  execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "build-fuzz/$t.log" | grep -o '[0-9]*$' || echo "?")
+  execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "build-fuzz/$t.log" | tail -1 | grep -o '[0-9]*$' || echo "?")
   last=$(grep -E '^#[0-9]+' "build-fuzz/$t.log" | tail -1)
   cov=$(echo "$last" | grep -o 'cov: [0-9]*' | grep -o '[0-9]*' || echo "?")
   ft=$(echo "$last" | grep -o 'ft: [0-9]*' | grep -o '[0-9]*' || echo "?")
