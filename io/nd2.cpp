@@ -27,6 +27,24 @@ namespace {
 constexpr uint32_t kChunkMagic = 0x0ABECEDA;
 constexpr uint32_t kJp2Magic = 0x0C000000;
 constexpr int kMaxDepth = 32;
+// Loop products saturate here: far beyond any sequence count a file can hold.
+constexpr int64_t kCountCap = int64_t(1) << 40;
+
+// Metadata numbers as integers. The LV values are doubles of any size (a corrupt file's
+// are NaN or 1e300), and converting those is undefined: values outside ±2^53 (or, for
+// Int, outside int) become -1, which the checks on every size refuse.
+int64_t Whole(double v) {
+    return v >= -9007199254740992.0 && v <= 9007199254740992.0 ? int64_t(v) : -1;
+}
+int Int(double v) {
+    return v >= -2147483648.0 && v <= 2147483647.0 ? int(v) : -1;
+}
+
+// a·b for counts a, b ≥ 0, saturating at kCountCap.
+int64_t Times(int64_t a, int64_t b) {
+    if (a <= 0 || b <= 0) return 0;
+    return a > kCountCap / b ? kCountCap : std::min(a * b, kCountCap);
+}
 
 // UTF-16LE (NUL-terminated or not) → UTF-8.
 std::string Utf16ToUtf8(const uint8_t *p, size_t units) {
@@ -165,16 +183,17 @@ struct Loop {
 void CollectLoops(const Nd2Node *exp, int depth, std::vector<Loop> *loops) {
     if (!exp || depth > kMaxDepth) return;
     if (const Nd2Node *inner = exp->Child("SLxExperiment")) exp = inner;
-    int type = int(exp->Number("eType"));
+    int type = Int(exp->Number("eType"));
     const Nd2Node *pars = exp->Child("uLoopPars");
     if (pars && pars->children.size() == 1 && pars->children[0].name.empty() &&
         pars->children[0].type == 11)
         pars = &pars->children[0];
     if (pars) {
-        int64_t count = int64_t(pars->Number("uiCount"));
+        int64_t count = Whole(pars->Number("uiCount"));
         if (type == 8 && count == 0)
             if (const Nd2Node *periods = pars->Child("pPeriod"))
-                for (const Nd2Node &p : periods->children) count += int64_t(p.Number("uiCount"));
+                for (const Nd2Node &p : periods->children)  // each term within ±2^53
+                    count = std::min(count + Whole(p.Number("uiCount")), kCountCap);
         Loop loop{type, count};
         if (type == 4) {
             loop.zStep = std::fabs(pars->Number("dZStep"));
@@ -240,14 +259,13 @@ Dataset ReadNd2(const std::string &path, const ReadOptions &options) {
     Nd2Node attrRoot = lv("ImageAttributesLV!");
     const Nd2Node *attr = attrRoot.Child("SLxImageAttributes");
     if (!attr) throw FileError(path, "ImageAttributesLV lacks SLxImageAttributes");
-    const int64_t width = int64_t(attr->Number("uiWidth")),
-                  height = int64_t(attr->Number("uiHeight"));
-    const int64_t comps = int64_t(attr->Number("uiComp", 1));
-    const int bpc = int(attr->Number("uiBpcInMemory"));
-    const int significant = int(attr->Number("uiBpcSignificant"));
-    const int64_t sequences = int64_t(attr->Number("uiSequenceCount"));
-    int64_t widthBytes = int64_t(attr->Number("uiWidthBytes"));
-    const int compression = int(attr->Number("eCompression", 2));
+    const int64_t width = Whole(attr->Number("uiWidth")), height = Whole(attr->Number("uiHeight"));
+    const int64_t comps = Whole(attr->Number("uiComp", 1));
+    const int bpc = Int(attr->Number("uiBpcInMemory"));
+    const int significant = Int(attr->Number("uiBpcSignificant"));
+    const int64_t sequences = Whole(attr->Number("uiSequenceCount"));
+    int64_t widthBytes = Whole(attr->Number("uiWidthBytes"));
+    const int compression = Int(attr->Number("eCompression", 2));
     if (width <= 0 || height <= 0 || width > (1 << 30) || height > (1 << 30) || comps <= 0 ||
         comps > 1024 || sequences <= 0)
         throw FileError(path, "bad image attributes " + std::to_string(width) + "x" +
@@ -272,24 +290,27 @@ Dataset ReadNd2(const std::string &path, const ReadOptions &options) {
     std::vector<Loop> loops;
     CollectLoops(expRoot.Child("SLxExperiment"), 0, &loops);
     int64_t product = 1;
-    for (const Loop &l : loops) product = std::min<int64_t>(product * l.count, int64_t(1) << 40);
+    for (const Loop &l : loops) product = Times(product, l.count);
     if (loops.empty() || product != sequences) {
         // No loops, or an acquisition stopped early: keep what the inner loops explain.
         if (loops.empty()) loops.push_back({4, sequences});
         int64_t inner = 1;
-        for (size_t i = 1; i < loops.size(); ++i) inner *= loops[i].count;
+        for (size_t i = 1; i < loops.size(); ++i) inner = Times(inner, loops[i].count);
         loops[0].count = std::max<int64_t>(1, sequences / std::max<int64_t>(inner, 1));
     }
     int64_t zCount = 1, tCount = 1, pCount = 1;
     double zStep = 0.0;
     for (const Loop &l : loops) {
         if (l.type == 4)
-            zCount *= l.count, zStep = l.zStep;
+            zCount = Times(zCount, l.count), zStep = l.zStep;
         else if (l.type == 2)
-            pCount *= l.count;
+            pCount = Times(pCount, l.count);
         else
-            tCount *= l.count;
+            tCount = Times(tCount, l.count);
     }
+    if (zCount > (1 << 30) || tCount > (1 << 30))
+        throw FileError(path, "the experiment loops give " + std::to_string(zCount) +
+                                  " planes and " + std::to_string(tCount) + " time points");
 
     // Step 4: calibration and channels.
     Dataset dataset;

@@ -568,7 +568,9 @@ bool TiffFile::Tag(int page, uint32_t tag, TiffTag *out) const {
         out->type = type;
         out->count = n;
         out->bytes.resize(size_t(bytes));
-        if (bytes <= inlineBytes) {
+        if (bytes == 0) {
+            // A tag of no values: nothing to copy (and bytes.data() may be null).
+        } else if (bytes <= inlineBytes) {
             std::memcpy(out->bytes.data(), buf + 4 + (m.bigTiff ? 8 : 4), size_t(bytes));
         } else {
             const uint8_t *field = buf + 4 + (m.bigTiff ? 8 : 4);
